@@ -1,0 +1,95 @@
+"""Env steps per second with random actions, per sensing input, at N = 1, 64 and 1,024.
+
+Run: ``.venv/bin/python benchmarks/env_steps.py [--seconds 2] [--out benchmarks/results/env_steps.json]``
+
+The reference, measured in the same run on the same machine, is Gymnasium's numpy-batched
+``CartPoleVectorEnv`` at N = 1,024; every figure is also given as a ratio to it (machines here
+are noisy, ratios less so). Issue 2's targets at N = 1,024: >= 1,000,000 steps/s for zero-range,
+>= 200,000 steps/s for local-range.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+
+import numpy as np
+
+import navrl
+from navrl.core.io import atomic_write_json
+from navrl.envs.rough_terrain import SENSING
+
+
+def steps_per_second(env, n: int, seconds: float, action_sampler, trials: int = 5) -> float:
+    """Median over ``trials`` timed windows of ``seconds / trials`` each (the machine is noisy)."""
+    env.reset(seed=0)
+    for _ in range(5):  # compile numba kernels, generate worlds
+        env.step(action_sampler())
+    batches = [action_sampler() for _ in range(8)]
+    rates = []
+    for _ in range(trials):
+        steps, t0 = 0, time.perf_counter()
+        while time.perf_counter() - t0 < seconds / trials:
+            for a in batches:
+                env.step(a)
+            steps += len(batches)
+        rates.append(steps * n / (time.perf_counter() - t0))
+    return float(np.median(rates))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--seconds", type=float, default=2.0, help="timed seconds per configuration")
+    parser.add_argument("--sizes", type=int, nargs="+", default=[1, 64, 1024])
+    parser.add_argument("--out", default="benchmarks/results/env_steps.json")
+    args = parser.parse_args()
+
+    from gymnasium.envs.classic_control.cartpole import CartPoleVectorEnv
+
+    rng = np.random.default_rng(0)
+    ref_env = CartPoleVectorEnv(num_envs=1024)
+    reference = steps_per_second(ref_env, 1024, args.seconds, lambda: rng.integers(2, size=1024))
+    print(f"reference CartPoleVectorEnv N=1024: {reference:,.0f} steps/s")
+    rows = []
+    for sensing in SENSING:
+        for n in args.sizes:
+            env = navrl.make_vec("navrl/RoughTerrain-v0", num_envs=n, sensing=sensing)
+            sps = steps_per_second(env, n, args.seconds, lambda n=n: rng.integers(3, size=n))
+            rows.append(
+                {
+                    "sensing": sensing,
+                    "num_envs": n,
+                    "steps_per_s": round(sps),
+                    "ratio_to_reference": sps / reference,
+                }
+            )
+            print(f"{sensing:15s} N={n:5d}: {sps:12,.0f} steps/s  ({sps / reference:.3f} x reference)")
+    atomic_write_json(
+        args.out,
+        {
+            "benchmark": "env_steps",
+            "command": "python benchmarks/env_steps.py " + " ".join(sys.argv[1:]),
+            "machine": {
+                "cpus": os.cpu_count(),
+                "python": platform.python_version(),
+                "platform": platform.platform(),
+            },
+            "navrl_version": navrl.__version__,
+            "reference": {
+                "env": "gymnasium CartPoleVectorEnv",
+                "num_envs": 1024,
+                "steps_per_s": round(reference),
+            },
+            "results": rows,
+        },
+    )
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

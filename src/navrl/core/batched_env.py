@@ -1,0 +1,258 @@
+"""The batched core: one environment class that simulates N robots at once.
+
+A :class:`BatchedEnv` holds the state of ``num_envs`` robots in arrays whose first axis is the
+robot, advances all of them in one :meth:`step`, and resets finished robots in place in the same
+step (Gymnasium's ``SAME_STEP`` autoreset, which is also what Stable-Baselines3 expects). It *is*
+a :class:`gymnasium.vector.VectorEnv`; the single-env face (:class:`navrl.core.single.SingleEnv`)
+and the SB3 face (:class:`navrl.core.sb3.SB3VecEnv`) wrap it.
+
+Randomness and the per-row seed rule
+------------------------------------
+``reset(seed=s)`` gives row ``i`` its own ``numpy.random.Generator`` built exactly as Gymnasium
+builds ``np_random`` for a single env seeded ``s + i`` (``gymnasium.utils.seeding.np_random``).
+Every random draw of row ``i`` (its spawns, goals, choice of world) comes from that generator and
+nothing else, and shared state (the world pool) depends only on the config and the step counter.
+Hence **row i of a batch seeded s behaves exactly as a single env seeded s + i** that is reset as
+soon as its episode ends — the same rule as SB3's ``VecEnv.seed`` and Gymnasium's vector envs.
+``reset(seed=[s0, s1, ...])`` seeds rows individually. A first ``reset()`` without a seed draws
+``s`` from the OS entropy pool. ``np_random`` is row 0's generator (for N = 1, the env's one).
+
+Subclasses implement four hooks, all batched over an index array ``rows`` of robots:
+``_reset_rows`` (draw new episodes), ``_advance`` (physics, reward, termination for all rows),
+``_observe`` (write observations) and ``_episode_info`` (outcome of finished episodes).
+"""
+
+from __future__ import annotations
+
+import abc
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+from numpy.typing import NDArray
+
+Obs = NDArray[Any] | dict[str, NDArray[Any]]
+
+
+class BatchedEnv(VectorEnv, abc.ABC):  # type: ignore[misc]
+    """Base class of every navrl environment; see the module docstring for the contract."""
+
+    metadata: dict[str, Any] = {
+        "render_modes": ["rgb_array"],
+        "render_fps": 15,
+        "autoreset_mode": AutoresetMode.SAME_STEP,
+    }
+
+    def __init__(
+        self,
+        num_envs: int,
+        single_observation_space: gym.Space[Any],
+        single_action_space: gym.Space[Any],
+        max_episode_steps: int,
+        render_mode: str | None = None,
+    ) -> None:
+        if not isinstance(num_envs, int | np.integer) or num_envs < 1:
+            raise ValueError(f"num_envs must be an integer >= 1; got {num_envs!r}")
+        if not isinstance(max_episode_steps, int | np.integer) or max_episode_steps < 1:
+            raise ValueError(f"max_episode_steps must be an integer >= 1; got {max_episode_steps!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']} or None; got {render_mode!r}"
+            )
+        self.num_envs = int(num_envs)
+        self.max_episode_steps = int(max_episode_steps)
+        self.render_mode = render_mode
+        self.single_observation_space = single_observation_space
+        self.single_action_space = single_action_space
+        self.observation_space = batch_space(single_observation_space, self.num_envs)
+        self.action_space = batch_space(single_action_space, self.num_envs)
+        self.autoreset = True
+        """Reset finished rows inside ``step`` (the vector faces); the single-env face turns it off."""
+        self.step_count = 0
+        """Batch steps since the last seeded reset; shared schedules (world pool refresh) key on it."""
+        self.render_row = 0
+        """Which robot ``render()`` draws."""
+        self.elapsed = np.zeros(self.num_envs, np.int64)
+        self.episode_return = np.zeros(self.num_envs, np.float64)
+        self._row_rngs: list[np.random.Generator] = []
+        self._seeds: list[int] = []
+
+    # ------------------------------------------------------------------ subclass hooks
+    @abc.abstractmethod
+    def _reset_rows(self, rows: NDArray[np.int64], options: dict[str, Any] | None) -> None:
+        """Start new episodes for ``rows``, drawing only from ``self.row_rng(i)`` for row i."""
+
+    @abc.abstractmethod
+    def _advance(self, actions: NDArray[Any]) -> tuple[NDArray[np.float32], NDArray[np.bool_]]:
+        """Advance every row by one step; return (reward, terminated)."""
+
+    @abc.abstractmethod
+    def _observe(self, rows: NDArray[np.int64] | None = None) -> Obs:
+        """Observations of ``rows`` (all rows when None), freshly allocated arrays."""
+
+    @abc.abstractmethod
+    def _episode_info(self, rows: NDArray[np.int64]) -> dict[str, NDArray[Any]]:
+        """Per-row arrays describing the episodes of ``rows`` that just ended (``is_success``, ...)."""
+
+    def _step_info(self, row: int) -> dict[str, Any]:
+        """Per-step information of one row for the single-env face; subclasses add their own."""
+        return {}
+
+    def _render_row(self, row: int) -> NDArray[np.uint8]:
+        raise NotImplementedError(f"{type(self).__name__} does not render")
+
+    # ------------------------------------------------------------------ randomness
+    def row_rng(self, row: int) -> np.random.Generator:
+        return self._row_rngs[row]
+
+    @property
+    def np_random(self) -> np.random.Generator:  # type: ignore[override]
+        if not self._row_rngs:
+            self._seed_rows(None)
+        return self._row_rngs[0]
+
+    @property
+    def seeds(self) -> list[int]:
+        """The seed of every row (row i of a batch seeded s has s + i)."""
+        return list(self._seeds)
+
+    def _seed_rows(self, seed: int | Sequence[int] | None) -> None:
+        if seed is None:
+            base = int(np.random.SeedSequence().entropy) % (2**63)  # type: ignore[arg-type]
+            seeds = [base + i for i in range(self.num_envs)]
+        elif isinstance(seed, int | np.integer):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = [int(s) for s in seed]
+            if len(seeds) != self.num_envs:
+                raise ValueError(
+                    f"reset(seed=[...]) needs one seed per row ({self.num_envs}); got {len(seeds)}"
+                )
+        self._seeds = seeds
+        self._row_rngs = [seeding.np_random(s)[0] for s in seeds]
+
+    # ------------------------------------------------------------------ the API
+    def reset(
+        self, *, seed: int | Sequence[int] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[Obs, dict[str, Any]]:
+        """Reset every row. A seed restarts all randomness and the step counter (see module doc)."""
+        if seed is not None or not self._row_rngs:
+            self._seed_rows(seed)
+            self.step_count = 0
+        self.reset_idx(np.ones(self.num_envs, bool), options)
+        return self._observe(), {}
+
+    def reset_idx(self, mask: NDArray[np.bool_], options: dict[str, Any] | None = None) -> None:
+        """Start new episodes for the rows where ``mask`` is true, in place."""
+        if not self._row_rngs:
+            self._seed_rows(None)
+        rows = np.flatnonzero(mask)
+        if rows.size:
+            self._reset_rows(rows, options)
+            self.elapsed[rows] = 0
+            self.episode_return[rows] = 0.0
+
+    def step(
+        self, actions: Any
+    ) -> tuple[Obs, NDArray[np.float32], NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]]:
+        if not self._row_rngs:
+            raise RuntimeError(f"{type(self).__name__}.step() called before reset()")
+        actions = self._check_actions(actions)
+        self.step_count += 1
+        reward, terminated = self._advance(actions)
+        self.elapsed += 1
+        self.episode_return += reward
+        truncated = (self.elapsed >= self.max_episode_steps) & ~terminated
+        done = terminated | truncated
+        obs = self._observe()
+        info: dict[str, Any] = {}
+        if done.any():
+            rows = np.flatnonzero(done)
+            final = self._episode_info(rows)
+            final["episode_return"] = self.episode_return[rows].astype(np.float32)
+            final["episode_length"] = self.elapsed[rows].copy()
+            info["final_info"] = {k: _scatter(v, rows, self.num_envs) for k, v in final.items()}
+            info["final_info"].update({f"_{k}": done for k in final})
+            if self.autoreset:
+                info["final_obs"] = _rows_as_objects(obs, rows, self.num_envs)
+                info["_final_obs"] = done
+                info["_final_info"] = done
+                self.reset_idx(done)
+                _write_rows(obs, rows, self._observe(rows))
+        return obs, reward, terminated, truncated, info
+
+    def render(self) -> NDArray[np.uint8] | None:  # type: ignore[override]
+        if self.render_mode is None:
+            gym.logger.warn("render() called without render_mode='rgb_array'; returning None")
+            return None
+        return self._render_row(self.render_row)
+
+    def close(self, **kwargs: Any) -> None:
+        self.closed = True
+
+    # ------------------------------------------------------------------ input checks
+    def _check_actions(self, actions: Any) -> NDArray[Any]:
+        space = self.single_action_space
+        a = np.asarray(actions)
+        if isinstance(space, gym.spaces.Discrete):
+            a = a.reshape(-1) if a.ndim == 0 and self.num_envs == 1 else a
+            if a.shape != (self.num_envs,):
+                raise ValueError(
+                    f"actions must have shape ({self.num_envs},) for {space}; got shape {a.shape}"
+                )
+            if not np.issubdtype(a.dtype, np.integer):
+                if not (
+                    np.issubdtype(a.dtype, np.floating)
+                    and np.all(np.isfinite(a))
+                    and np.all(a == np.round(a))
+                ):
+                    raise ValueError(f"actions must be integers in [0, {space.n}) for {space}; got {a!r}")
+                a = a.astype(np.int64)
+            bad = (a < space.start) | (a >= space.start + space.n)
+            if bad.any():
+                i = int(np.flatnonzero(bad)[0])
+                raise ValueError(
+                    f"action {a[i]!r} of row {i} is outside the action space {space} "
+                    f"(valid: {space.start}..{space.start + space.n - 1})"
+                )
+            return a.astype(np.int64, copy=False)
+        if isinstance(space, gym.spaces.Box):
+            a = np.asarray(a, dtype=space.dtype)
+            if a.shape == space.shape and self.num_envs == 1:
+                a = a[None]
+            if a.shape != (self.num_envs, *space.shape):
+                raise ValueError(
+                    f"actions must have shape {(self.num_envs, *space.shape)} for {space}; got shape {a.shape}"
+                )
+            bad = ~np.isfinite(a) | (a < space.low) | (a > space.high)
+            if bad.any():
+                i = int(np.flatnonzero(bad.reshape(self.num_envs, -1).any(axis=1))[0])
+                raise ValueError(f"action {a[i]!r} of row {i} is outside the action space {space}")
+            return a
+        raise TypeError(f"unsupported action space {space}")  # pragma: no cover
+
+
+def _scatter(values: NDArray[Any], rows: NDArray[np.int64], n: int) -> NDArray[Any]:
+    out = np.zeros(n, dtype=values.dtype)
+    out[rows] = values
+    return out
+
+
+def _rows_as_objects(obs: Obs, rows: NDArray[np.int64], n: int) -> NDArray[np.object_]:
+    out = np.full(n, None, dtype=object)
+    for i in rows:
+        out[i] = {k: v[i].copy() for k, v in obs.items()} if isinstance(obs, dict) else obs[i].copy()
+    return out
+
+
+def _write_rows(obs: Obs, rows: NDArray[np.int64], new: Obs) -> None:
+    if isinstance(obs, dict):
+        assert isinstance(new, dict)
+        for k in obs:
+            obs[k][rows] = new[k]
+    else:
+        obs[rows] = new

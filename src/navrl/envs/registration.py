@@ -1,0 +1,17 @@
+"""Gymnasium registration of every navrl env id (run on ``import navrl``)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+ENV_IDS = ("navrl/RoughTerrain-v0",)
+
+
+def register_envs() -> None:
+    if "navrl/RoughTerrain-v0" not in gym.registry:
+        gym.register(
+            id="navrl/RoughTerrain-v0",
+            entry_point="navrl.envs.rough_terrain:make_single",
+            vector_entry_point="navrl.envs.rough_terrain:RoughTerrainEnv",
+            max_episode_steps=1500,
+        )

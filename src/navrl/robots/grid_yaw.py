@@ -1,0 +1,120 @@
+"""The grid-yaw vehicle of seed 000: pose (x, y, yaw), three discrete actions, attitude from terrain.
+
+Actions (seed 000, "problem formulation"): ``0`` forward, ``1`` turn right, ``2`` turn left.
+Forward moves ``forward_step_m`` along the heading; a turn changes the yaw by
+``turn_step_deg`` (right = clockwise, negative) and then moves ``turn_advance_m`` along the new
+heading (0 turns in place). The vehicle is kinematic: it goes where the action says, and the
+terrain decides its attitude.
+
+Attitude comes from the four wheel contact points at body coordinates (±length/2, ±width/2),
+not from the centre point alone: with ``z_fl, z_fr, z_rl, z_rr`` the terrain heights under them,
+
+    pitch = atan2(mean(z_rear) - mean(z_front), length)    # positive nose down (FLU, about +y)
+    roll  = atan2(mean(z_left) - mean(z_right), width)     # positive left side up (about +x)
+    z     = mean of the four heights
+
+which is the least-squares plane through the four contacts.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+from numpy.typing import NDArray
+
+from navrl.core.config import check_range
+from navrl.worlds.terrain import bilinear_at
+
+FORWARD, RIGHT, LEFT = 0, 1, 2
+ACTION_NAMES = ("forward", "right", "left")
+
+
+@dataclass(frozen=True)
+class GridYawVehicleConfig:
+    """Step sizes and footprint of the grid-yaw vehicle (defaults: a Clearpath Jackal-sized UGV)."""
+
+    forward_step_m: float = 0.2
+    """Distance of one forward action [m]."""
+    turn_step_deg: float = 15.0
+    """Yaw change of one turn action [deg]."""
+    turn_advance_m: float = 0.1
+    """Distance moved along the new heading by a turn action [m]; 0 turns in place."""
+    length_m: float = 0.5
+    """Distance between front and rear wheel contacts [m]."""
+    width_m: float = 0.4
+    """Distance between left and right wheel contacts [m]."""
+
+    def __post_init__(self) -> None:
+        check_range("GridYawVehicleConfig.forward_step_m", self.forward_step_m, 0.0, 10.0, low_open=True)
+        check_range("GridYawVehicleConfig.turn_step_deg", self.turn_step_deg, 0.0, 180.0, low_open=True)
+        check_range("GridYawVehicleConfig.turn_advance_m", self.turn_advance_m, 0.0, 10.0)
+        check_range("GridYawVehicleConfig.length_m", self.length_m, 0.0, 20.0, low_open=True)
+        check_range("GridYawVehicleConfig.width_m", self.width_m, 0.0, 20.0, low_open=True)
+
+    @property
+    def radius_m(self) -> float:
+        """Half diagonal of the footprint: the vehicle is on the map while its centre is this far inside."""
+        return 0.5 * math.hypot(self.length_m, self.width_m)
+
+    def action_table(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(yaw change [rad], advance [m]) for actions forward, right, left."""
+        d = math.radians(self.turn_step_deg)
+        return (
+            np.array([0.0, -d, d]),
+            np.array([self.forward_step_m, self.turn_advance_m, self.turn_advance_m]),
+        )
+
+
+def wrap_angle(a: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Wrap angles to [-pi, pi)."""
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+def next_pose(
+    config: GridYawVehicleConfig,
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    yaw: NDArray[np.float64],
+    action: NDArray[np.int64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Pose after ``action``; all arrays broadcast together."""
+    dyaw, advance = config.action_table()
+    new_yaw = wrap_angle(yaw + dyaw[action])
+    step = advance[action]
+    return x + step * np.cos(new_yaw), y + step * np.sin(new_yaw), new_yaw
+
+
+@nb.njit(cache=True, parallel=True)
+def attitude(
+    stack: NDArray[np.float32],
+    inv_cell: float,
+    ox: float,
+    oy: float,
+    world: NDArray[np.int64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    yaw: NDArray[np.float64],
+    length: float,
+    width: float,
+    roll: NDArray[np.float64],
+    pitch: NDArray[np.float64],
+    z: NDArray[np.float64],
+) -> None:
+    """Roll, pitch [rad] and height [m] of vehicles at poses (x, y, yaw) on worlds ``world``."""
+    hl = 0.5 * length
+    hw = 0.5 * width
+    for m in nb.prange(x.shape[0]):
+        h = stack[world[m]]
+        c = math.cos(yaw[m])
+        s = math.sin(yaw[m])
+        # contacts: front-left, front-right, rear-left, rear-right
+        zfl = bilinear_at(h, inv_cell, ox, oy, x[m] + c * hl - s * hw, y[m] + s * hl + c * hw)
+        zfr = bilinear_at(h, inv_cell, ox, oy, x[m] + c * hl + s * hw, y[m] + s * hl - c * hw)
+        zrl = bilinear_at(h, inv_cell, ox, oy, x[m] - c * hl - s * hw, y[m] - s * hl + c * hw)
+        zrr = bilinear_at(h, inv_cell, ox, oy, x[m] - c * hl + s * hw, y[m] - s * hl - c * hw)
+        pitch[m] = math.atan2(0.5 * (zrl + zrr - zfl - zfr), length)
+        roll[m] = math.atan2(0.5 * (zfl + zrl - zfr - zrr), width)
+        z[m] = 0.25 * (zfl + zfr + zrl + zrr)

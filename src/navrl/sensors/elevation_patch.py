@@ -1,0 +1,111 @@
+"""Elevation patch: a square of terrain heights in the vehicle frame (seed 000, local-range sensing).
+
+``patch[i, j]`` is the terrain height, relative to the vehicle's height, at body coordinates
+``u_i`` (forward) and ``v_j`` (left) on a ``cells x cells`` grid of cell centres covering
+``size_m x size_m``: row ``i`` runs from back to front, column ``j`` from left to right, so the
+patch drawn with ``origin="lower"`` shows the terrain as the driver sees it, forward up.
+``placement="centered"`` puts the vehicle in the middle of the square (seed 000, "3 m box
+centered"); ``"ahead"`` puts the square in front of it, its rear edge through the vehicle's centre
+("3 m box ahead"). Values are clipped to ±``clip_m``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+from numpy.typing import NDArray
+
+from navrl.core.config import check_choice, check_range
+from navrl.worlds.terrain import bilinear_at
+
+PLACEMENTS = ("centered", "ahead")
+
+
+@dataclass(frozen=True)
+class ElevationPatchConfig:
+    """Size, resolution and placement of the elevation patch."""
+
+    size_m: float = 3.2
+    """Side of the square patch [m] (seed 000: 3.2 m)."""
+    cells: int = 32
+    """Samples per side (32 gives 0.1 m, the default terrain cell)."""
+    placement: str = "ahead"
+    """'centered' or 'ahead' (see the module docstring)."""
+    clip_m: float = 4.0
+    """Relative heights are clipped to [-clip_m, clip_m] [m]."""
+    interpolation: str = "nearest"
+    """'nearest' grid point (default: ~2.8x faster, exact when the patch grid matches the terrain
+    cell) or 'bilinear' (the smooth surface the vehicle drives on)."""
+
+    def __post_init__(self) -> None:
+        check_range("ElevationPatchConfig.size_m", self.size_m, 0.0, 100.0, low_open=True)
+        if not isinstance(self.cells, int) or not 2 <= self.cells <= 256:
+            raise ValueError(f"ElevationPatchConfig.cells must be an integer in [2, 256]; got {self.cells!r}")
+        check_choice("ElevationPatchConfig.placement", self.placement, PLACEMENTS)
+        check_range("ElevationPatchConfig.clip_m", self.clip_m, 0.0, 1000.0, low_open=True)
+        check_choice("ElevationPatchConfig.interpolation", self.interpolation, ("nearest", "bilinear"))
+
+    def body_offsets(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Body-frame (u forward, v left) coordinates of the sample rows and columns [m]."""
+        d = self.size_m / self.cells
+        centres = (np.arange(self.cells) + 0.5) * d
+        u = centres if self.placement == "ahead" else centres - 0.5 * self.size_m
+        v = 0.5 * self.size_m - centres
+        return u, v
+
+
+@nb.njit(cache=True, parallel=True)
+def elevation_patch(
+    stack: NDArray[np.float32],
+    inv_cell: float,
+    ox: float,
+    oy: float,
+    world: NDArray[np.int64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    yaw: NDArray[np.float64],
+    z: NDArray[np.float64],
+    u: NDArray[np.float64],
+    v: NDArray[np.float64],
+    clip: float,
+    bilinear: bool,
+    out: NDArray[np.float32],
+) -> None:
+    """``out[m, i, j]`` = height at body (u[i], v[j]) of vehicle m minus z[m], clipped.
+
+    The hot path of local-range sensing: sample positions form an affine grid in heightmap
+    units and are stepped incrementally; ``bilinear=False`` reads the nearest grid point.
+    """
+    ny, nx = stack.shape[1], stack.shape[2]
+    reach = (max(abs(u[0]), abs(u[-1])) + max(abs(v[0]), abs(v[-1]))) * inv_cell + 2.0
+    for m in nb.prange(x.shape[0]):
+        h = stack[world[m]]
+        c = math.cos(yaw[m]) * inv_cell
+        s = math.sin(yaw[m]) * inv_cell
+        gx0 = (x[m] - ox) * inv_cell
+        gy0 = (y[m] - oy) * inv_cell
+        zm = z[m]
+        if bilinear or not (reach <= gx0 <= nx - 1 - reach and reach <= gy0 <= ny - 1 - reach):
+            for i in range(u.shape[0]):  # general path: clamped to the map, either interpolation
+                bx = gx0 + c * u[i]
+                by = gy0 + s * u[i]
+                for j in range(v.shape[0]):
+                    fx = bx - s * v[j]
+                    fy = by + c * v[j]
+                    if bilinear:
+                        zz = bilinear_at(h, 1.0, 0.0, 0.0, fx, fy)
+                    else:
+                        zz = h[min(max(int(fy + 0.5), 0), ny - 1), min(max(int(fx + 0.5), 0), nx - 1)]
+                    out[m, i, j] = min(max(zz - zm, -clip), clip)
+        else:
+            gx0 += 0.5  # nearest point, patch wholly inside the map: no clamping needed
+            gy0 += 0.5
+            for i in range(u.shape[0]):
+                bx = gx0 + c * u[i]
+                by = gy0 + s * u[i]
+                for j in range(v.shape[0]):
+                    dz = h[int(by + c * v[j]), int(bx - s * v[j])] - zm
+                    out[m, i, j] = min(max(dz, -clip), clip)

@@ -1,0 +1,158 @@
+"""Every registered env id, in every sensing mode: Gymnasium and SB3 checks, pickle, determinism."""
+
+import pickle
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import navrl
+from navrl.core.single import SingleEnv
+from navrl.envs.rough_terrain import SENSING, RoughTerrainEnv
+
+CASES = [(env_id, sensing) for env_id in navrl.ENV_IDS for sensing in SENSING]
+
+
+def _leaves(obs):
+    return [obs[k] for k in sorted(obs)] if isinstance(obs, dict) else [obs]
+
+
+def _assert_same(a, b):
+    for x, y in zip(_leaves(a), _leaves(b), strict=True):
+        np.testing.assert_array_equal(x, y)
+
+
+def test_every_id_is_registered_with_a_time_limit():
+    for env_id in navrl.ENV_IDS:
+        spec = gym.spec(env_id)
+        assert spec.max_episode_steps == 1500
+        assert spec.vector_entry_point is not None
+
+
+@pytest.mark.parametrize(("env_id", "sensing"), CASES)
+def test_gymnasium_check_env(env_id, sensing):
+    env = gym.make(env_id, sensing=sensing, render_mode="rgb_array")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", category=UserWarning)
+        gym_check_env(env.unwrapped, skip_render_check=False)
+    frame = env.unwrapped.render()
+    assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8 and frame.std() > 0
+
+
+@pytest.mark.parametrize(("env_id", "sensing"), CASES)
+def test_sb3_check_env(env_id, sensing):
+    sb3_check_env(gym.make(env_id, sensing=sensing), warn=False)
+
+
+@pytest.mark.parametrize(("env_id", "sensing"), CASES)
+def test_same_seed_same_rollout_and_pickle_round_trip(env_id, sensing):
+    def rollout(env, steps=120, copy_at=None):
+        obs, _ = env.reset(seed=7)
+        actions = np.random.default_rng(3).integers(3, size=steps)
+        out, clone = [obs], None
+        for t, a in enumerate(actions):
+            if t == copy_at:
+                clone = pickle.loads(pickle.dumps(env))
+            obs, r, term, trunc, _ = env.step(a)
+            out.append((obs, r, term, trunc))
+            if term or trunc:
+                obs, _ = env.reset()
+                out.append(obs)
+        return out, clone, actions
+
+    first, clone, actions = rollout(gym.make(env_id, sensing=sensing), copy_at=60)
+    second, _, _ = rollout(gym.make(env_id, sensing=sensing))
+    assert len(first) == len(second)
+    for a, b in zip(first, second, strict=True):
+        if isinstance(a, tuple):
+            _assert_same(a[0], b[0])
+            assert a[1:] == b[1:]
+        else:
+            _assert_same(a, b)
+    # The clone taken at step 60 continues exactly as the original did.
+    original = gym.make(env_id, sensing=sensing)
+    original.reset(seed=7)
+    for a in actions[:60]:
+        _, _, term, trunc, _ = original.step(a)
+        if term or trunc:
+            original.reset()
+    for a in actions[60:]:
+        o1, r1, te1, tr1, _ = original.step(a)
+        o2, r2, te2, tr2, _ = clone.step(a)
+        _assert_same(o1, o2)
+        assert (r1, te1, tr1) == (r2, te2, tr2)
+        if te1 or tr1:
+            _assert_same(original.reset()[0], clone.reset()[0])
+
+
+@pytest.mark.parametrize("sensing", SENSING)
+def test_row_i_of_a_batch_is_a_single_env_seeded_s_plus_i(sensing):
+    """The per-row seed rule, with short episodes and a refreshing world pool to exercise both."""
+    n, seed, steps = 4, 11, 160
+    options = dict(sensing=sensing, max_episode_steps=40, pool={"size": 2, "refresh_every_steps": 40})
+    batch = RoughTerrainEnv(num_envs=n, **options)
+    singles = [SingleEnv(RoughTerrainEnv(num_envs=1, **options)) for _ in range(n)]
+    actions = np.random.default_rng(0).integers(3, size=(steps, n))
+    b_obs, _ = batch.reset(seed=seed)
+    s_obs = [env.reset(seed=seed + i)[0] for i, env in enumerate(singles)]
+    ended = 0
+    for t in range(steps):
+        for i in range(n):
+            _assert_same(
+                {k: v[i] for k, v in b_obs.items()} if isinstance(b_obs, dict) else b_obs[i], s_obs[i]
+            )
+        b_obs, b_r, b_term, b_trunc, b_info = batch.step(actions[t])
+        for i, env in enumerate(singles):
+            obs, r, term, trunc, info = env.step(actions[t, i])
+            assert (r, term, trunc) == (b_r[i], b_term[i], b_trunc[i]), (t, i)
+            if term or trunc:
+                ended += 1
+                final = b_info["final_obs"][i]
+                _assert_same(final, obs)
+                assert b_info["final_info"]["outcome"][i] == info["outcome"]
+                obs, _ = env.reset()
+            s_obs[i] = obs
+    assert ended >= n * steps // 40  # every row timed out or ended at least that often
+    assert batch.step_count == steps
+
+
+def test_vector_face_through_gymnasium_make_vec():
+    env = gym.make_vec(
+        "navrl/RoughTerrain-v0", num_envs=3, vectorization_mode="vector_entry_point", sensing="zero"
+    )
+    assert isinstance(env, RoughTerrainEnv)
+    assert env.metadata["autoreset_mode"] == gym.vector.AutoresetMode.SAME_STEP
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (3, 3) and env.observation_space.contains(obs)
+    assert env.action_space == gym.spaces.MultiDiscrete([3, 3, 3])
+    ours = navrl.make_vec("navrl/RoughTerrain-v0", num_envs=3, sensing="zero")
+    np.testing.assert_array_equal(ours.reset(seed=0)[0], obs)
+
+
+def test_sb3_face_same_step_autoreset_with_terminal_observation():
+    venv = navrl.make_sb3_vec("navrl/RoughTerrain-v0", num_envs=8, sensing="immediate", max_episode_steps=30)
+    venv.seed(5)
+    obs = venv.reset()
+    assert obs.shape == (8, 6)
+    seen_done = False
+    for _ in range(31):
+        obs, rewards, dones, infos = venv.step(np.zeros(8, np.int64))
+        assert rewards.dtype == np.float32 and dones.shape == (8,)
+        for i in np.flatnonzero(dones):
+            seen_done = True
+            info = infos[i]
+            assert info["terminal_observation"].shape == (6,)
+            assert info["episode"]["l"] <= 30
+            assert isinstance(info["is_success"], bool)
+            assert info["TimeLimit.truncated"] == (info["outcome"] == "timeout")
+            # the returned observation already belongs to the next episode
+            assert not np.array_equal(obs[i], info["terminal_observation"])
+    assert seen_done
+    # SB3's seed rule matches navrl's: seed(5) then reset() == batched reset(seed=5)
+    venv.seed(5)
+    again = venv.reset()
+    ref = navrl.make_vec("navrl/RoughTerrain-v0", num_envs=8, sensing="immediate", max_episode_steps=30)
+    np.testing.assert_array_equal(again, ref.reset(seed=5)[0])
