@@ -101,9 +101,7 @@ def test_row_i_of_a_batch_is_a_single_env_seeded_s_plus_i(sensing):
     ended = 0
     for t in range(steps):
         for i in range(n):
-            _assert_same(
-                {k: v[i] for k, v in b_obs.items()} if isinstance(b_obs, dict) else b_obs[i], s_obs[i]
-            )
+            _assert_same({k: v[i] for k, v in b_obs.items()} if isinstance(b_obs, dict) else b_obs[i], s_obs[i])
         b_obs, b_r, b_term, b_trunc, b_info = batch.step(actions[t])
         for i, env in enumerate(singles):
             obs, r, term, trunc, info = env.step(actions[t, i])
@@ -120,9 +118,7 @@ def test_row_i_of_a_batch_is_a_single_env_seeded_s_plus_i(sensing):
 
 
 def test_vector_face_through_gymnasium_make_vec():
-    env = gym.make_vec(
-        "navrl/RoughTerrain-v0", num_envs=3, vectorization_mode="vector_entry_point", sensing="zero"
-    )
+    env = gym.make_vec("navrl/RoughTerrain-v0", num_envs=3, vectorization_mode="vector_entry_point", sensing="zero")
     assert isinstance(env, RoughTerrainEnv)
     assert env.metadata["autoreset_mode"] == gym.vector.AutoresetMode.SAME_STEP
     obs, _ = env.reset(seed=0)

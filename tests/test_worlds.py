@@ -25,9 +25,7 @@ from navrl.worlds.generators import (
 )
 from navrl.worlds.terrain import Terrain
 
-PROPERTY = settings(
-    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
-)
+PROPERTY = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 
 # small maps keep the file fast; non-square grids and an offset origin catch x/y mix-ups
 SMALL = TerrainConfig(size_m=20.0, cell_m=0.1)

@@ -38,10 +38,10 @@ from numpy.typing import NDArray
 Obs = NDArray[Any] | dict[str, NDArray[Any]]
 
 
-class BatchedEnv(VectorEnv, abc.ABC):  # type: ignore[misc]
+class BatchedEnv(VectorEnv, abc.ABC):
     """Base class of every navrl environment; see the module docstring for the contract."""
 
-    metadata: dict[str, Any] = {
+    metadata: dict[str, Any] = {  # noqa: RUF012 (VectorEnv declares it an instance attribute)
         "render_modes": ["rgb_array"],
         "render_fps": 15,
         "autoreset_mode": AutoresetMode.SAME_STEP,
@@ -60,9 +60,7 @@ class BatchedEnv(VectorEnv, abc.ABC):  # type: ignore[misc]
         if not isinstance(max_episode_steps, int | np.integer) or max_episode_steps < 1:
             raise ValueError(f"max_episode_steps must be an integer >= 1; got {max_episode_steps!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode must be one of {self.metadata['render_modes']} or None; got {render_mode!r}"
-            )
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None; got {render_mode!r}")
         self.num_envs = int(num_envs)
         self.max_episode_steps = int(max_episode_steps)
         self.render_mode = render_mode
@@ -109,8 +107,8 @@ class BatchedEnv(VectorEnv, abc.ABC):  # type: ignore[misc]
     def row_rng(self, row: int) -> np.random.Generator:
         return self._row_rngs[row]
 
-    @property
-    def np_random(self) -> np.random.Generator:  # type: ignore[override]
+    @property  # type: ignore[misc]
+    def np_random(self) -> np.random.Generator:
         if not self._row_rngs:
             self._seed_rows(None)
         return self._row_rngs[0]
@@ -129,9 +127,7 @@ class BatchedEnv(VectorEnv, abc.ABC):  # type: ignore[misc]
         else:
             seeds = [int(s) for s in seed]
             if len(seeds) != self.num_envs:
-                raise ValueError(
-                    f"reset(seed=[...]) needs one seed per row ({self.num_envs}); got {len(seeds)}"
-                )
+                raise ValueError(f"reset(seed=[...]) needs one seed per row ({self.num_envs}); got {len(seeds)}")
         self._seeds = seeds
         self._row_rngs = [seeding.np_random(s)[0] for s in seeds]
 
@@ -201,22 +197,16 @@ class BatchedEnv(VectorEnv, abc.ABC):  # type: ignore[misc]
         if isinstance(space, gym.spaces.Discrete):
             a = a.reshape(-1) if a.ndim == 0 and self.num_envs == 1 else a
             if a.shape != (self.num_envs,):
-                raise ValueError(
-                    f"actions must have shape ({self.num_envs},) for {space}; got shape {a.shape}"
-                )
+                raise ValueError(f"actions must have shape ({self.num_envs},) for {space}; got shape {a.shape}")
             if not np.issubdtype(a.dtype, np.integer):
-                if not (
-                    np.issubdtype(a.dtype, np.floating)
-                    and np.all(np.isfinite(a))
-                    and np.all(a == np.round(a))
-                ):
+                if not (np.issubdtype(a.dtype, np.floating) and np.all(np.isfinite(a)) and np.all(a == np.round(a))):
                     raise ValueError(f"actions must be integers in [0, {space.n}) for {space}; got {a!r}")
                 a = a.astype(np.int64)
             bad = (a < space.start) | (a >= space.start + space.n)
             if bad.any():
                 i = int(np.flatnonzero(bad)[0])
                 raise ValueError(
-                    f"action {a[i]!r} of row {i} is outside the action space {space} "
+                    f"action {a[i].item()!r} of row {i} is outside the action space {space} "
                     f"(valid: {space.start}..{space.start + space.n - 1})"
                 )
             return a.astype(np.int64, copy=False)
@@ -231,13 +221,13 @@ class BatchedEnv(VectorEnv, abc.ABC):  # type: ignore[misc]
             bad = ~np.isfinite(a) | (a < space.low) | (a > space.high)
             if bad.any():
                 i = int(np.flatnonzero(bad.reshape(self.num_envs, -1).any(axis=1))[0])
-                raise ValueError(f"action {a[i]!r} of row {i} is outside the action space {space}")
+                raise ValueError(f"action {a[i].tolist()!r} of row {i} is outside the action space {space}")
             return a
         raise TypeError(f"unsupported action space {space}")  # pragma: no cover
 
 
 def _scatter(values: NDArray[Any], rows: NDArray[np.int64], n: int) -> NDArray[Any]:
-    out = np.zeros(n, dtype=values.dtype)
+    out = np.zeros((n, *values.shape[1:]), dtype=values.dtype)
     out[rows] = values
     return out
 

@@ -80,9 +80,7 @@ def build(cls: type[T], value: Any = None, *, where: str | None = None) -> T:
     fields = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
     unknown = sorted(set(value) - set(fields))
     if unknown:
-        raise ValueError(
-            f"{where} has no field {', '.join(map(repr, unknown))}; allowed: {', '.join(fields)}"
-        )
+        raise ValueError(f"{where} has no field {', '.join(map(repr, unknown))}; allowed: {', '.join(fields)}")
     hints = typing.get_type_hints(cls)
     kwargs = {name: _convert(hints[name], v, f"{where}.{name}") for name, v in value.items()}
     return cls(**kwargs)
@@ -113,9 +111,7 @@ def _as_nested_dict(config: Any) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for f in dataclasses.fields(config):
         v = getattr(config, f.name)
-        out[f.name] = (
-            _as_nested_dict(v) if dataclasses.is_dataclass(v) else (list(v) if isinstance(v, tuple) else v)
-        )
+        out[f.name] = _as_nested_dict(v) if dataclasses.is_dataclass(v) else (list(v) if isinstance(v, tuple) else v)
     return out
 
 

@@ -22,7 +22,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices,
 from navrl.core.batched_env import BatchedEnv
 
 
-class SB3VecEnv(VecEnv):  # type: ignore[misc]
+class SB3VecEnv(VecEnv):
     """SB3 ``VecEnv`` whose rows are the rows of one :class:`BatchedEnv`."""
 
     def __init__(self, batched: BatchedEnv) -> None:
@@ -33,9 +33,11 @@ class SB3VecEnv(VecEnv):  # type: ignore[misc]
         super().__init__(batched.num_envs, batched.single_observation_space, batched.single_action_space)
 
     def reset(self) -> VecEnvObs:
-        seed = self._seeds if any(s is not None for s in self._seeds) else None
-        if seed is not None and any(s is None for s in seed):
-            raise ValueError("SB3VecEnv.reset: either every row or no row must have a seed")
+        seed: list[int] | None = None
+        if any(s is not None for s in self._seeds):
+            if any(s is None for s in self._seeds):
+                raise ValueError("SB3VecEnv.reset: either every row or no row must have a seed")
+            seed = [int(s) for s in self._seeds if s is not None]
         options = self._options[0] if self._options and self._options[0] else None
         obs, _ = self.batched.reset(seed=seed, options=options)
         self._reset_seeds()
@@ -67,7 +69,7 @@ class SB3VecEnv(VecEnv):  # type: ignore[misc]
                 }
                 for k, v in final.items():
                     if not k.startswith("_") and k not in ("episode_return", "episode_length"):
-                        d[k] = v[i].item() if isinstance(v[i], np.generic) else v[i]
+                        d[k] = v[i].item() if isinstance(v[i], np.generic) else v[i].copy()
         return obs, reward.astype(np.float32), done, infos
 
     def close(self) -> None:
@@ -93,7 +95,7 @@ class SB3VecEnv(VecEnv):  # type: ignore[misc]
         result = method(*method_args, **method_kwargs)
         return [result for _ in self._indices(indices)]
 
-    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None) -> list[bool]:  # type: ignore[type-arg]
+    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None) -> list[bool]:
         return [False for _ in self._indices(indices)]
 
     def _get_indices(self, indices: VecEnvIndices) -> Iterable[int]:

@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 from navrl.core.batched_env import BatchedEnv, Obs
 
 
-class SingleEnv(gym.Env):  # type: ignore[type-arg]
+class SingleEnv(gym.Env):
     """Gymnasium env of one robot, backed by a batched env of ``num_envs == 1``."""
 
     def __init__(self, batched: BatchedEnv) -> None:
@@ -29,8 +29,8 @@ class SingleEnv(gym.Env):  # type: ignore[type-arg]
         self.metadata = {k: v for k, v in batched.metadata.items() if k != "autoreset_mode"}
         self.render_mode = batched.render_mode
 
-    @property
-    def np_random(self) -> np.random.Generator:  # type: ignore[override]
+    @property  # type: ignore[misc]
+    def np_random(self) -> np.random.Generator:
         return self.batched.np_random
 
     @property
@@ -38,12 +38,10 @@ class SingleEnv(gym.Env):  # type: ignore[type-arg]
         return self.batched._row_rngs[0] if self.batched._row_rngs else None
 
     @property
-    def np_random_seed(self) -> int:  # type: ignore[override]
+    def np_random_seed(self) -> int:
         return self.batched.seeds[0] if self.batched.seeds else -1
 
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[Obs, dict[str, Any]]:
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Obs, dict[str, Any]]:
         obs, _ = self.batched.reset(seed=seed, options=options)
         return _row0(obs), self.batched._step_info(0)
 
@@ -54,7 +52,7 @@ class SingleEnv(gym.Env):  # type: ignore[type-arg]
             out.update({k: _item(v[0]) for k, v in info["final_info"].items() if not k.startswith("_")})
         return _row0(obs), float(reward[0]), bool(terminated[0]), bool(truncated[0]), out
 
-    def render(self) -> NDArray[np.uint8] | None:  # type: ignore[override]
+    def render(self) -> NDArray[np.uint8] | None:
         return self.batched.render()
 
     def close(self) -> None:

@@ -17,8 +17,12 @@ Chosen by ``sensing`` (seed 000, "x-range sensing input"); angles in radians:
 |---|---|---|
 | ``zero`` | ``Box(3)`` | roll [-pi/2, pi/2], pitch [-pi/2, pi/2], angle to goal [-pi, pi] |
 | ``immediate`` | ``Box(6)`` | the above, then traversability of forward, right, left in {0, 1} |
-| ``local-centered`` | ``Dict`` | ``state``: the ``Box(6)`` above; ``patch``: ``Box(-4, 4, (1, 32, 32))`` heights [m] relative to the vehicle on a 3.2 m square centred on it |
-| ``local-ahead`` | ``Dict`` | as ``local-centered`` with the square ahead of the vehicle |
+| ``local-centered`` | ``Dict`` | ``state``: the ``Box(6)`` above; ``patch``: ``Box(-4, 4, (1, 32, 32))`` |
+| ``local-ahead`` | ``Dict`` | as ``local-centered`` |
+
+The patch holds terrain heights [m] relative to the vehicle on a 3.2 m square, 0.1 m apart,
+centred on the vehicle (``local-centered``) or ahead of it (``local-ahead``), read at the nearest
+terrain grid point (``patch={"interpolation": "bilinear"}`` for the interpolated surface).
 
 Roll is positive when the left side is up, pitch when the nose is down (FLU body frame). An
 action is traversable when the pose it leads to keeps the whole footprint on the map and
@@ -124,9 +128,7 @@ class RoughTerrainConfig:
         check_choice(f"{name}.sensing", self.sensing, SENSING)
         size = self.terrain.size_m
         check_range(f"{name}.patch.size_m", self.patch.size_m, 0.0, size, low_open=True)
-        check_range(
-            f"{name}.edge_margin_m", self.edge_margin_m, self.vehicle.radius_m, 0.5 * size, high_open=True
-        )
+        check_range(f"{name}.edge_margin_m", self.edge_margin_m, self.vehicle.radius_m, 0.5 * size, high_open=True)
         check_range(f"{name}.goal_tolerance_m", self.goal_tolerance_m, 0.0, size, low_open=True)
         check_interval(
             f"{name}.goal_distance_m",
@@ -140,9 +142,7 @@ class RoughTerrainConfig:
                 f"got {self.goal_distance_m!r}"
             )
         check_range(f"{name}.max_tilt_deg", self.max_tilt_deg, 0.0, 90.0, low_open=True)
-        check_range(
-            f"{name}.start_max_tilt_deg", self.start_max_tilt_deg, 0.0, self.max_tilt_deg, low_open=True
-        )
+        check_range(f"{name}.start_max_tilt_deg", self.start_max_tilt_deg, 0.0, self.max_tilt_deg, low_open=True)
         if not isinstance(self.rings, int) or not 1 <= self.rings <= 1000:
             raise ValueError(f"{name}.rings must be an integer in [1, 1000]; got {self.rings!r}")
         check_range(f"{name}.ring_spacing_m", self.ring_spacing_m, 0.0, size, low_open=True)
@@ -170,10 +170,8 @@ def reward_terms(c: RoughTerrainConfig) -> list[RewardTerm]:
     }
     return [
         RewardTerm("rings", nav.ring_crossing, weight=c.ring_reward, params=rings),
-        RewardTerm(
-            "goal", nav.goal_reached, weight=c.goal_reward, params={"goal_tolerance": c.goal_tolerance_m}
-        ),
-        RewardTerm("tip_over", _failed, weight=-c.tip_over_penalty, params={"max_tilt_deg": c.max_tilt_deg}),
+        RewardTerm("goal", nav.goal_reached, weight=c.goal_reward, params={"goal_tolerance": c.goal_tolerance_m}),
+        RewardTerm("tip_over", _failed, weight=0.0 - c.tip_over_penalty, params={"max_tilt_deg": c.max_tilt_deg}),
     ]
 
 
@@ -209,9 +207,7 @@ class RoughTerrainEnv(BatchedEnv):
             placement = "centered" if cfg.sensing == "local-centered" else "ahead"
             cfg = dataclasses.replace(cfg, patch=dataclasses.replace(cfg.patch, placement=placement))
         self.config = cfg
-        super().__init__(
-            num_envs, _observation_space(cfg), gym.spaces.Discrete(3), max_episode_steps, render_mode
-        )
+        super().__init__(num_envs, _observation_space(cfg), gym.spaces.Discrete(3), max_episode_steps, render_mode)
         self.pool = WorldPool(cfg.terrain, cfg.pool, max_episode_steps)
         self._rewards = reward_terms(cfg)
         self._terminations = termination_terms(cfg)
@@ -229,6 +225,10 @@ class RoughTerrainEnv(BatchedEnv):
         self.world = np.zeros(n, np.int64)
         """Physical index into ``pool.stack`` of every robot's world."""
         self.outcome = np.zeros(n, np.int8)
+        self.planned_distance = np.zeros(n)
+        """Straight-line start-goal distance of the current episode [m]."""
+        self.travelled = np.zeros(n)
+        """Distance driven in the current episode [m]."""
         self.reward_terms: dict[str, NDArray[np.float32]] = {}
         self._cand = np.zeros((n, 3, 6))  # per action: x, y, yaw, roll, pitch, z
         self._cand_ok = np.zeros((n, 3), np.float32)
@@ -256,9 +256,7 @@ class RoughTerrainEnv(BatchedEnv):
         lo, hi = c.edge_margin_m, self.pool.size_m - c.edge_margin_m
         for _ in range(_SPAWN_ATTEMPTS):
             u = rng.random((_SPAWN_CANDIDATES, 5))
-            start = np.stack(
-                [lo + (hi - lo) * u[:, 0], lo + (hi - lo) * u[:, 1], np.pi * (2 * u[:, 2] - 1)], axis=1
-            )
+            start = np.stack([lo + (hi - lo) * u[:, 0], lo + (hi - lo) * u[:, 1], np.pi * (2 * u[:, 2] - 1)], axis=1)
             d = c.goal_distance_m[0] + (c.goal_distance_m[1] - c.goal_distance_m[0]) * u[:, 3]
             bearing = np.pi * (2 * u[:, 4] - 1)
             goal = np.stack([start[:, 0] + d * np.cos(bearing), start[:, 1] + d * np.sin(bearing)], axis=1)
@@ -284,11 +282,11 @@ class RoughTerrainEnv(BatchedEnv):
             )
         self._check_on_map(i)
         self.outcome[i] = 0
+        self.travelled[i] = 0.0
+        self.planned_distance[i] = float(np.hypot(*(self.goal[i] - self.pose[i, :2])))
 
     def _gentle(self, i: int, poses: NDArray[np.float64]) -> NDArray[np.bool_]:
-        roll, pitch, _ = self._attitude(
-            np.full(len(poses), self.world[i]), poses[:, 0], poses[:, 1], poses[:, 2]
-        )
+        roll, pitch, _ = self._attitude(np.full(len(poses), self.world[i]), poses[:, 0], poses[:, 1], poses[:, 2])
         limit = math.radians(self.config.start_max_tilt_deg)
         return (np.abs(roll) < limit) & (np.abs(pitch) < limit)
 
@@ -296,24 +294,22 @@ class RoughTerrainEnv(BatchedEnv):
         lo, hi = self._edge, self.pool.size_m - self._edge
         for name, xy in (("start", self.pose[i, :2]), ("goal", self.goal[i])):
             if not np.all((xy >= lo) & (xy <= hi)):
-                raise ValueError(
-                    f"reset option {name}={xy.tolist()} of row {i} is not on the map [{lo:g}, {hi:g}]^2"
-                )
+                raise ValueError(f"reset option {name}={xy.tolist()} of row {i} is not on the map [{lo:g}, {hi:g}]^2")
 
     # ------------------------------------------------------------------ dynamics
     def _advance(self, actions: NDArray[np.int64]) -> tuple[NDArray[np.float32], NDArray[np.bool_]]:
         distance_prev = self.distance
+        xy_prev = self.pose[:, :2]
         if self.config.uses_lookahead:  # the look-ahead already evaluated every action's next pose
             chosen = np.take_along_axis(self._cand, actions[:, None, None], axis=1)[:, 0]
             self.pose = chosen[:, :3].copy()
             self.roll, self.pitch, self.height = chosen[:, 3].copy(), chosen[:, 4].copy(), chosen[:, 5].copy()
         else:
-            x, y, yaw = next_pose(
-                self.config.vehicle, self.pose[:, 0], self.pose[:, 1], self.pose[:, 2], actions
-            )
+            x, y, yaw = next_pose(self.config.vehicle, self.pose[:, 0], self.pose[:, 1], self.pose[:, 2], actions)
             self.pose = np.stack([x, y, yaw], axis=1)
             self.roll, self.pitch, self.height = self._attitude(self.world, x, y, yaw)
         self.distance = np.hypot(self.goal[:, 0] - self.pose[:, 0], self.goal[:, 1] - self.pose[:, 1])
+        self.travelled += np.hypot(self.pose[:, 0] - xy_prev[:, 0], self.pose[:, 1] - xy_prev[:, 1])
         state = TaskState(
             distance_prev,
             self.distance,
@@ -368,9 +364,10 @@ class RoughTerrainEnv(BatchedEnv):
             p = self.pool
             k = self.config.patch.cells
             out = self._patch[:, 0] if rows is None else np.empty((len(pose), k, k), np.float32)
-            elevation_patch(p.stack, p.inv_cell, *p.origin, world, pose[:, 0].copy(), pose[:, 1].copy(), pose[:, 2].copy(),
-                            self.height[sel].copy(), self._patch_u, self._patch_v, self.config.patch.clip_m,
-                            self.config.patch.interpolation == "bilinear", out)  # fmt: skip
+            x, y, yaw = (np.ascontiguousarray(pose[:, k]) for k in range(3))
+            bilinear = self.config.patch.interpolation == "bilinear"
+            elevation_patch(p.stack, p.inv_cell, *p.origin, world, x, y, yaw, self.height[sel].copy(),
+                            self._patch_u, self._patch_v, self.config.patch.clip_m, bilinear, out)  # fmt: skip
             if rows is not None:
                 self._patch[rows, 0] = out
 
@@ -393,6 +390,9 @@ class RoughTerrainEnv(BatchedEnv):
         return {
             "is_success": code == OUTCOMES.index("success"),
             "outcome": np.array(OUTCOMES, dtype="<U8")[code],
+            "planned_distance_m": self.planned_distance[rows].copy(),
+            "travelled_distance_m": self.travelled[rows].copy(),
+            "final_pose": self.pose[rows].copy(),
         }
 
     def _step_info(self, row: int) -> dict[str, Any]:
@@ -421,10 +421,8 @@ class RoughTerrainEnv(BatchedEnv):
             self.terrain_of(row),
             pose=self.pose[row],
             goal=self.goal[row],
-            trail=np.asarray(self._trail)
-            if row == self.render_row and self._trail
-            else self.pose[row : row + 1, :2],
-            ring_radii=c.goal_tolerance_m + c.ring_spacing_m * np.arange(1, c.rings + 1),
+            trail=np.asarray(self._trail) if row == self.render_row and self._trail else self.pose[row : row + 1, :2],
+            ring_radii=c.goal_tolerance_m + c.ring_spacing_m * np.arange(1, c.rings + 1, dtype=np.float64),
             goal_tolerance=c.goal_tolerance_m,
             footprint=(c.vehicle.length_m, c.vehicle.width_m),
         )
@@ -456,9 +454,7 @@ def _row_options(options: dict[str, Any], n: int) -> dict[str, NDArray[Any]]:
         if v.shape == shape:
             v = np.broadcast_to(v, (n, *shape))
         if v.shape != (n, *shape) or not np.all(np.isfinite(v)):
-            raise ValueError(
-                f"reset option {key!r} must be finite with shape {shape} or {(n, *shape)}; got {v.shape}"
-            )
+            raise ValueError(f"reset option {key!r} must be finite with shape {shape} or {(n, *shape)}; got {v.shape}")
         out[key] = v
     return out
 

@@ -41,7 +41,7 @@ class ElevationPatchConfig:
     cell) or 'bilinear' (the smooth surface the vehicle drives on)."""
 
     def __post_init__(self) -> None:
-        check_range("ElevationPatchConfig.size_m", self.size_m, 0.0, 100.0, low_open=True)
+        check_range("ElevationPatchConfig.size_m", self.size_m, 0.0, 2000.0, low_open=True)
         if not isinstance(self.cells, int) or not 2 <= self.cells <= 256:
             raise ValueError(f"ElevationPatchConfig.cells must be an integer in [2, 256]; got {self.cells!r}")
         check_choice("ElevationPatchConfig.placement", self.placement, PLACEMENTS)
@@ -51,10 +51,10 @@ class ElevationPatchConfig:
     def body_offsets(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Body-frame (u forward, v left) coordinates of the sample rows and columns [m]."""
         d = self.size_m / self.cells
-        centres = (np.arange(self.cells) + 0.5) * d
+        centres = (np.arange(self.cells, dtype=np.float64) + 0.5) * d
         u = centres if self.placement == "ahead" else centres - 0.5 * self.size_m
         v = 0.5 * self.size_m - centres
-        return u, v
+        return u.astype(np.float64), v.astype(np.float64)
 
 
 @nb.njit(cache=True, parallel=True)

@@ -35,7 +35,7 @@ class TaskState:
 @dataclass(frozen=True)
 class RewardTerm:
     name: str
-    func: Callable[..., NDArray[np.float64]]
+    func: Callable[..., NDArray[Any]]
     weight: float = 1.0
     params: Mapping[str, Any] = field(default_factory=dict)
 

@@ -20,7 +20,11 @@ def render_navigation(
     size_px: int = 480,
     cmap: str = "viridis",
 ) -> NDArray[np.uint8]:
-    """A ``(size_px, size_px, 3)`` uint8 frame of the window around the goal that holds the vehicle."""
+    """A ``(size_px, size_px, 3)`` uint8 frame of the square window around the goal that holds the vehicle.
+
+    Terrain heights as a heatmap (perceptually uniform ``cmap``), the reward rings in white, the
+    goal's success radius in red, the trail in orange and the vehicle as a white arrow.
+    """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from matplotlib.patches import Circle, Polygon
@@ -50,8 +54,10 @@ def render_navigation(
     c, s = np.cos(pose[2]), np.sin(pose[2])
     body = np.array([[length, 0.0], [-length / 2, width / 2 + 0.2], [-length / 2, -width / 2 - 0.2]]) * scale
     ax.add_patch(Polygon(pose[:2] + body @ np.array([[c, s], [-s, c]]), color="white", ec="black", lw=0.8))
-    ax.set_xlim(wx0, wx1)
-    ax.set_ylim(wy0, wy1)
-    ax.set_axis_off()
+    ax.set_xlim(cx - half, cx + half)  # a square window; what lies off the map shows dark grey
+    ax.set_ylim(cy - half, cy + half)
+    ax.set_facecolor("0.25")
+    ax.set_xticks([])
+    ax.set_yticks([])
     canvas.draw()
     return np.asarray(canvas.buffer_rgba())[..., :3].copy()

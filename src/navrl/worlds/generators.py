@@ -120,9 +120,7 @@ class ObstaclesConfig:
     def __post_init__(self) -> None:
         name = type(self).__name__
         for kind in ("boulder", "pit"):
-            check_range(
-                f"{name}.{kind}s_per_km2", getattr(self, f"{kind}s_per_km2"), 0.0, _MAX_FEATURES_PER_KM2
-            )
+            check_range(f"{name}.{kind}s_per_km2", getattr(self, f"{kind}s_per_km2"), 0.0, _MAX_FEATURES_PER_KM2)
             radius = getattr(self, f"{kind}_radius_m")
             check_interval(f"{name}.{kind}_radius_m", radius, 0.0, math.inf)
             check_range(f"{name}.{kind}_radius_m min", radius[0], 0.0, low_open=True)
@@ -221,15 +219,11 @@ def generate_terrain(
         if not (math.isfinite(sx) and math.isfinite(sy) and 0.0 <= sx <= side and 0.0 <= sy <= side):
             raise ValueError(f"spawn_xy must lie on the map [0, {side:g}]^2 [m]; got {spawn_xy!r}")
         if config.flatten_radius_m > 0:
-            flatten_around(
-                heights, cell, (0.0, 0.0), (sx, sy), config.flatten_radius_m, config.flatten_blend_m
-            )
+            flatten_around(heights, cell, (0.0, 0.0), (sx, sy), config.flatten_radius_m, config.flatten_blend_m)
     return Terrain(heights, cell, (0.0, 0.0))
 
 
-def gaussian_hills(
-    n: int, cell_m: float, config: GaussianHillsConfig, rng: np.random.Generator
-) -> NDArray[np.float32]:
+def gaussian_hills(n: int, cell_m: float, config: GaussianHillsConfig, rng: np.random.Generator) -> NDArray[np.float32]:
     """(n, n) heights [m]: a sum of random isotropic Gaussian hills (positive) and valleys (negative).
 
     An isotropic Gaussian is separable, so each hill is added as an outer product of two 1D

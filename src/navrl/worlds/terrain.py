@@ -124,9 +124,7 @@ class Terrain:
     def __post_init__(self) -> None:
         self.heights = np.ascontiguousarray(self.heights, dtype=F32)
         if self.heights.ndim != 2 or min(self.heights.shape) < 2:
-            raise ValueError(
-                f"Terrain.heights must be a 2D array of at least 2 x 2; got {self.heights.shape}"
-            )
+            raise ValueError(f"Terrain.heights must be a 2D array of at least 2 x 2; got {self.heights.shape}")
         if not np.isfinite(self.heights).all():
             raise ValueError("Terrain.heights must be finite everywhere")
         if not (self.cell_m > 0 and np.isfinite(self.cell_m)):
@@ -135,7 +133,7 @@ class Terrain:
 
     @property
     def shape(self) -> tuple[int, int]:
-        return self.heights.shape  # type: ignore[return-value]
+        return self.heights.shape
 
     @property
     def extent(self) -> tuple[float, float, float, float]:
