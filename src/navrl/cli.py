@@ -13,6 +13,7 @@ import argparse
 import json
 import sys
 import time
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -59,14 +60,14 @@ def _demo(args: argparse.Namespace) -> int:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
     from rich.table import Table
 
-    from navrl.eval.runner import run_episodes, summarize
+    from navrl.eval.runner import Policy, run_episodes, summarize
     from navrl.planners import BearingOnly, RandomPolicy
 
     console = Console()
     if not console.is_terminal:  # CI logs and pipes: wide enough for the table
         console = Console(width=120)
     env_id, sensing = "navrl/RoughTerrain-v0", "zero"
-    policies = [BearingOnly(), RandomPolicy(seed=args.seed)]
+    policies: list[Policy] = [BearingOnly(), RandomPolicy(seed=args.seed)]
     out: Path = args.out
     results: dict[str, Any] = {"env": env_id, "sensing": sensing, "seed": args.seed, "policies": {}}
     episodes_path = out / "episodes.jsonl"
@@ -80,7 +81,7 @@ def _demo(args: argparse.Namespace) -> int:
             task = progress.add_task(f"{policy.name:>13s}", total=total)
             t0 = time.perf_counter()
             records = run_episodes(
-                env, policy, args.episodes, seed=args.seed, on_episode=lambda _, task=task: progress.advance(task)
+                env, policy, args.episodes, seed=args.seed, on_episode=partial(_advance, progress, task)
             )
             wall = time.perf_counter() - t0
             summary = summarize(records)
@@ -112,6 +113,10 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _advance(progress: Any, task: Any, _record: Any) -> None:
+    progress.advance(task)
+
+
 def _save_pictures(out: Path, env_id: str, sensing: str, seed: int) -> None:
     """A heatmap of the first world and the last frame of one bearing-only episode."""
     import gymnasium as gym
@@ -127,7 +132,9 @@ def _save_pictures(out: Path, env_id: str, sensing: str, seed: int) -> None:
     while not (terminated or truncated):
         obs, _, terminated, truncated, info = env.step(int(policy.act(obs[None])[0]))
     frame = env.render()
-    plot_terrain(env.unwrapped.batched.terrain_of(0), title=f"world {info['world_id']}", path=out / "terrain.png")
+    assert isinstance(frame, np.ndarray)
+    batched = env.unwrapped.batched  # type: ignore[attr-defined]
+    plot_terrain(batched.terrain_of(0), title=f"world {info['world_id']}", path=out / "terrain.png")
     atomic_write_bytes(out / "episode.png", _png(frame))
 
 

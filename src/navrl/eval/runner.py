@@ -23,6 +23,8 @@ from navrl.core.batched_env import BatchedEnv
 class Policy(Protocol):
     """What navrl runs: a planner or a trained agent, batched over robots."""
 
+    name: str
+
     def act(self, obs: Any, info: Any = None) -> NDArray[Any]: ...
 
 
