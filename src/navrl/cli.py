@@ -76,8 +76,8 @@ def _demo(args: argparse.Namespace) -> int:
         TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=console
     ) as progress:
         for policy in policies:
-            env = navrl.make_vec(env_id, num_envs=args.num_envs, sensing=sensing)
-            total = args.num_envs * -(-args.episodes // args.num_envs)  # every row runs the same number
+            env = navrl.make_vec(env_id, num_envs=min(args.num_envs, args.episodes), sensing=sensing)
+            total = env.num_envs * -(-args.episodes // env.num_envs)  # every row runs the same number
             task = progress.add_task(f"{policy.name:>13s}", total=total)
             t0 = time.perf_counter()
             records = run_episodes(

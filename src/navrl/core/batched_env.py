@@ -90,7 +90,7 @@ class BatchedEnv(VectorEnv, abc.ABC):
 
     @abc.abstractmethod
     def _observe(self, rows: NDArray[np.int64] | None = None) -> Obs:
-        """Observations of ``rows`` (all rows when None), freshly allocated arrays."""
+        """Observations of ``rows`` (all rows when None) in arrays the env never writes again."""
 
     @abc.abstractmethod
     def _episode_info(self, rows: NDArray[np.int64]) -> dict[str, NDArray[Any]]:
@@ -164,7 +164,6 @@ class BatchedEnv(VectorEnv, abc.ABC):
         self.episode_return += reward
         truncated = (self.elapsed >= self.max_episode_steps) & ~terminated
         done = terminated | truncated
-        obs = self._observe()
         info: dict[str, Any] = {}
         if done.any():
             rows = np.flatnonzero(done)
@@ -174,12 +173,11 @@ class BatchedEnv(VectorEnv, abc.ABC):
             info["final_info"] = {k: _scatter(v, rows, self.num_envs) for k, v in final.items()}
             info["final_info"].update({f"_{k}": done for k in final})
             if self.autoreset:
-                info["final_obs"] = _rows_as_objects(obs, rows, self.num_envs)
+                info["final_obs"] = _rows_as_objects(self._observe(rows), rows, self.num_envs)
                 info["_final_obs"] = done
                 info["_final_info"] = done
                 self.reset_idx(done)
-                _write_rows(obs, rows, self._observe(rows))
-        return obs, reward, terminated, truncated, info
+        return self._observe(), reward, terminated, truncated, info
 
     def render(self) -> NDArray[np.uint8] | None:  # type: ignore[override]
         if self.render_mode is None:
@@ -233,16 +231,8 @@ def _scatter(values: NDArray[Any], rows: NDArray[np.int64], n: int) -> NDArray[A
 
 
 def _rows_as_objects(obs: Obs, rows: NDArray[np.int64], n: int) -> NDArray[np.object_]:
+    """An object array of ``n`` entries holding, at ``rows``, the observations ``obs`` has for them."""
     out = np.full(n, None, dtype=object)
-    for i in rows:
-        out[i] = {k: v[i].copy() for k, v in obs.items()} if isinstance(obs, dict) else obs[i].copy()
+    for k, i in enumerate(rows):
+        out[i] = {key: v[k] for key, v in obs.items()} if isinstance(obs, dict) else obs[k]
     return out
-
-
-def _write_rows(obs: Obs, rows: NDArray[np.int64], new: Obs) -> None:
-    if isinstance(obs, dict):
-        assert isinstance(new, dict)
-        for k in obs:
-            obs[k][rows] = new[k]
-    else:
-        obs[rows] = new

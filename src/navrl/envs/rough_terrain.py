@@ -233,6 +233,7 @@ class RoughTerrainEnv(BatchedEnv):
         self._cand = np.zeros((n, 3, 6))  # per action: x, y, yaw, roll, pitch, z
         self._cand_ok = np.zeros((n, 3), np.float32)
         self._patch = np.zeros((n, 1, cfg.patch.cells, cfg.patch.cells), np.float32)
+        self._patch_shared = False
         self._trail: list[tuple[float, float]] = []
 
     # ------------------------------------------------------------------ episodes
@@ -363,6 +364,12 @@ class RoughTerrainEnv(BatchedEnv):
         if self.config.uses_patch:
             p = self.pool
             k = self.config.patch.cells
+            if rows is None:  # a new buffer each step: the last one was handed out as an observation
+                self._patch = np.empty_like(self._patch)
+                self._patch_shared = False
+            elif self._patch_shared:
+                self._patch = self._patch.copy()
+                self._patch_shared = False
             out = self._patch[:, 0] if rows is None else np.empty((len(pose), k, k), np.float32)
             x, y, yaw = (np.ascontiguousarray(pose[:, k]) for k in range(3))
             bilinear = self.config.patch.interpolation == "bilinear"
@@ -381,7 +388,10 @@ class RoughTerrainEnv(BatchedEnv):
         if self.config.uses_lookahead:
             state = np.concatenate([state, self._cand_ok[sel]], axis=1)
         if self.config.uses_patch:
-            return {"state": state, "patch": self._patch[sel].copy()}
+            if rows is not None:
+                return {"state": state, "patch": self._patch[rows]}
+            self._patch_shared = True  # handed out without a copy (4 MB at N = 1,024): never write it again
+            return {"state": state, "patch": self._patch}
         return state
 
     def _episode_info(self, rows: NDArray[np.int64]) -> dict[str, NDArray[Any]]:
