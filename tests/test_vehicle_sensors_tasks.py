@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from navrl.envs.rough_terrain import RoughTerrainEnv
 from navrl.robots.grid_yaw import GridYawVehicleConfig, attitude, next_pose
-from navrl.sensors.elevation_patch import ElevationPatchConfig, elevation_patch
+from navrl.sensors.elevation_patch import ElevationPatchConfig, sample_patch
 from navrl.sensors.goal import goal_bearing
 from navrl.tasks.navigation import ring_crossing, ring_potential
 from navrl.tasks.terms import TaskState
@@ -87,7 +87,7 @@ def test_patch_on_a_plane_matches_the_plane(placement, interpolation):
     u, v = cfg.body_offsets()
     x, y, yaw, z = 20.0, 20.0, 0.7, 1.5
     out = np.empty((1, cfg.cells, cfg.cells), np.float32)
-    elevation_patch(stack, 1 / CELL, 0.0, 0.0, np.zeros(1, np.int64), np.array([x]), np.array([y]),
+    sample_patch(stack, 1 / CELL, 0.0, 0.0, np.zeros(1, np.int64), np.array([x]), np.array([y]),
                     np.array([yaw]), np.array([z]), u, v, cfg.clip_m, interpolation == "bilinear", out)  # fmt: skip
     px = x + math.cos(yaw) * u[:, None] - math.sin(yaw) * v[None, :]
     py = y + math.sin(yaw) * u[:, None] + math.cos(yaw) * v[None, :]
@@ -107,7 +107,7 @@ def test_patch_is_clipped():
     cfg = ElevationPatchConfig(placement="centered", clip_m=2.0)
     u, v = cfg.body_offsets()
     out = np.empty((1, cfg.cells, cfg.cells), np.float32)
-    elevation_patch(stack, 1 / CELL, 0.0, 0.0, np.zeros(1, np.int64), np.array([20.0]), np.array([20.0]),
+    sample_patch(stack, 1 / CELL, 0.0, 0.0, np.zeros(1, np.int64), np.array([20.0]), np.array([20.0]),
                     np.array([0.0]), np.array([0.0]), u, v, 2.0, False, out)  # fmt: skip
     assert out.max() == 2.0 and out.min() == 0.0
 

@@ -72,7 +72,7 @@ from navrl.core.batched_env import BatchedEnv, Obs
 from navrl.core.config import build, check_choice, check_interval, check_range, replace, to_dict
 from navrl.core.single import SingleEnv
 from navrl.robots.grid_yaw import GridYawVehicleConfig, attitude, next_pose
-from navrl.sensors.elevation_patch import ElevationPatchConfig, elevation_patch
+from navrl.sensors.elevation_patch import ElevationPatchConfig, sample_patch
 from navrl.sensors.goal import goal_bearing
 from navrl.tasks import navigation as nav
 from navrl.tasks.terms import RewardTerm, TaskState, TerminationTerm, compute_rewards, compute_terminations
@@ -238,64 +238,73 @@ class RoughTerrainEnv(BatchedEnv):
 
     # ------------------------------------------------------------------ episodes
     def _reset_rows(self, rows: NDArray[np.int64], options: dict[str, Any] | None) -> None:
+        """New episodes for ``rows``: a world, then start/goal candidates until one pair is gentle.
+
+        Row i draws, from its own generator only and always in this order: a pool slot, then
+        blocks of candidates; the candidates of all rows are checked in one kernel call.
+        """
+        c = self.config
         opts = _row_options(options or {}, self.num_envs)
         for i in rows:
-            self._reset_row(int(i), {k: v[i] for k, v in opts.items()})
+            slot = int(self.row_rng(int(i)).integers(c.pool.size))
+            if "world" in opts:
+                self.world[i] = self.pool.acquire_world(int(opts["world"][i]), np.delete(self.world, i))
+            else:
+                self.world[i] = self.pool.acquire_slot(slot, self.step_count)
+        pending = rows
+        if "start" in opts and "goal" in opts:  # fully specified: no drawing, no checks
+            self.pose[rows], self.goal[rows] = opts["start"][rows], opts["goal"][rows]
+            pending = rows[:0]
+        lo, hi = c.edge_margin_m, self.pool.size_m - c.edge_margin_m
+        (d_lo, d_hi), k = c.goal_distance_m, _SPAWN_CANDIDATES
+        for _ in range(_SPAWN_ATTEMPTS):
+            if pending.size == 0:
+                break
+            u = np.stack([self.row_rng(int(i)).random((k, 5)) for i in pending])  # (rows, candidates, 5)
+            start = np.stack([lo + (hi - lo) * u[..., 0], lo + (hi - lo) * u[..., 1], np.pi * (2 * u[..., 2] - 1)], -1)
+            if "start" in opts:
+                start[:] = opts["start"][pending, None]
+            d, bearing = d_lo + (d_hi - d_lo) * u[..., 3], np.pi * (2 * u[..., 4] - 1)
+            goal = np.stack([start[..., 0] + d * np.cos(bearing), start[..., 1] + d * np.sin(bearing)], -1)
+            if "goal" in opts:
+                goal[:] = opts["goal"][pending, None]
+                bearing = np.arctan2(goal[..., 1] - start[..., 1], goal[..., 0] - start[..., 0])
+            world = np.repeat(self.world[pending], k)
+            ok = np.all((goal >= lo) & (goal <= hi), axis=-1)
+            ok &= self._gentle(world, start.reshape(-1, 3)).reshape(ok.shape)
+            ok &= self._gentle(world, np.concatenate([goal, bearing[..., None]], -1).reshape(-1, 3)).reshape(ok.shape)
+            found = ok.any(axis=1)
+            first = np.argmax(ok, axis=1)[found]
+            self.pose[pending[found]] = start[found, first]
+            self.goal[pending[found]] = goal[found, first]
+            pending = pending[~found]
+        if pending.size:
+            raise RuntimeError(
+                f"no start/goal pair with tilt below start_max_tilt_deg={c.start_max_tilt_deg} found on world "
+                f"{self.pool.world_id_at(int(self.world[pending[0]]))}; the terrain is too rough for this config"
+            )
+        self._check_on_map(rows)
+        self.outcome[rows] = 0
+        self.travelled[rows] = 0.0
+        self.planned_distance[rows] = np.hypot(*(self.goal[rows] - self.pose[rows, :2]).T)
         self._sense(rows)
         if self.render_mode is not None and self.render_row in rows:
             self._trail = [(float(self.pose[self.render_row, 0]), float(self.pose[self.render_row, 1]))]
 
-    def _reset_row(self, i: int, opt: dict[str, Any]) -> None:
-        c = self.config
-        rng = self.row_rng(i)
-        slot = int(rng.integers(c.pool.size))
-        if "world" in opt:
-            in_use = np.delete(self.world, i)
-            self.world[i] = self.pool.acquire_world(int(opt["world"]), in_use)
-        else:
-            self.world[i] = self.pool.acquire_slot(slot, self.step_count)
-        lo, hi = c.edge_margin_m, self.pool.size_m - c.edge_margin_m
-        for _ in range(_SPAWN_ATTEMPTS):
-            u = rng.random((_SPAWN_CANDIDATES, 5))
-            start = np.stack([lo + (hi - lo) * u[:, 0], lo + (hi - lo) * u[:, 1], np.pi * (2 * u[:, 2] - 1)], axis=1)
-            d = c.goal_distance_m[0] + (c.goal_distance_m[1] - c.goal_distance_m[0]) * u[:, 3]
-            bearing = np.pi * (2 * u[:, 4] - 1)
-            goal = np.stack([start[:, 0] + d * np.cos(bearing), start[:, 1] + d * np.sin(bearing)], axis=1)
-            if "start" in opt:
-                start[:] = np.asarray(opt["start"], np.float64)
-            if "goal" in opt:
-                goal[:] = np.asarray(opt["goal"], np.float64)
-                bearing = np.arctan2(goal[:, 1] - start[:, 1], goal[:, 0] - start[:, 0])
-            if "start" in opt and "goal" in opt:
-                ok = np.ones(_SPAWN_CANDIDATES, bool)
-            else:
-                inside = np.all((goal >= lo) & (goal <= hi), axis=1)
-                ok = inside & self._gentle(i, start) & self._gentle(i, np.column_stack([goal, bearing]))
-            if ok.any():
-                k = int(np.argmax(ok))
-                self.pose[i] = start[k]
-                self.goal[i] = goal[k]
-                break
-        else:
-            raise RuntimeError(
-                f"no start/goal pair with tilt below start_max_tilt_deg={c.start_max_tilt_deg} found on world "
-                f"{self.pool.world_id_at(int(self.world[i]))}; the terrain is too rough for this config"
-            )
-        self._check_on_map(i)
-        self.outcome[i] = 0
-        self.travelled[i] = 0.0
-        self.planned_distance[i] = float(np.hypot(*(self.goal[i] - self.pose[i, :2])))
-
-    def _gentle(self, i: int, poses: NDArray[np.float64]) -> NDArray[np.bool_]:
-        roll, pitch, _ = self._attitude(np.full(len(poses), self.world[i]), poses[:, 0], poses[:, 1], poses[:, 2])
+    def _gentle(self, world: NDArray[np.int64], poses: NDArray[np.float64]) -> NDArray[np.bool_]:
+        roll, pitch, _ = self._attitude(world, poses[:, 0], poses[:, 1], poses[:, 2])
         limit = math.radians(self.config.start_max_tilt_deg)
         return (np.abs(roll) < limit) & (np.abs(pitch) < limit)
 
-    def _check_on_map(self, i: int) -> None:
+    def _check_on_map(self, rows: NDArray[np.int64]) -> None:
         lo, hi = self._edge, self.pool.size_m - self._edge
-        for name, xy in (("start", self.pose[i, :2]), ("goal", self.goal[i])):
-            if not np.all((xy >= lo) & (xy <= hi)):
-                raise ValueError(f"reset option {name}={xy.tolist()} of row {i} is not on the map [{lo:g}, {hi:g}]^2")
+        for name, xy in (("start", self.pose[rows, :2]), ("goal", self.goal[rows])):
+            bad = ~np.all((xy >= lo) & (xy <= hi), axis=1)
+            if bad.any():
+                k = int(np.argmax(bad))
+                raise ValueError(
+                    f"reset option {name}={xy[k].tolist()} of row {rows[k]} is not on the map [{lo:g}, {hi:g}]^2"
+                )
 
     # ------------------------------------------------------------------ dynamics
     def _advance(self, actions: NDArray[np.int64]) -> tuple[NDArray[np.float32], NDArray[np.bool_]]:
@@ -373,7 +382,7 @@ class RoughTerrainEnv(BatchedEnv):
             out = self._patch[:, 0] if rows is None else np.empty((len(pose), k, k), np.float32)
             x, y, yaw = (np.ascontiguousarray(pose[:, k]) for k in range(3))
             bilinear = self.config.patch.interpolation == "bilinear"
-            elevation_patch(p.stack, p.inv_cell, *p.origin, world, x, y, yaw, self.height[sel].copy(),
+            sample_patch(p.stack, p.inv_cell, *p.origin, world, x, y, yaw, self.height[sel].copy(),
                             self._patch_u, self._patch_v, self.config.patch.clip_m, bilinear, out)  # fmt: skip
             if rows is not None:
                 self._patch[rows, 0] = out

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.config import check_range
+from navrl.core.kernels import batch_kernel
 from navrl.worlds.terrain import bilinear_at
 
 FORWARD, RIGHT, LEFT = 0, 1, 2
@@ -87,7 +88,7 @@ def next_pose(
     return x + step * np.cos(new_yaw), y + step * np.sin(new_yaw), new_yaw
 
 
-@nb.njit(cache=True, parallel=True)
+@batch_kernel(rows_arg="x")
 def attitude(
     stack: NDArray[np.float32],
     inv_cell: float,

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.config import check_choice, check_range
+from navrl.core.kernels import batch_kernel
 from navrl.worlds.terrain import bilinear_at
 
 PLACEMENTS = ("centered", "ahead")
@@ -83,8 +84,8 @@ def _touch_footprint(
     return acc
 
 
-@nb.njit(cache=True, parallel=True)
-def elevation_patch(
+@batch_kernel(rows_arg="x")
+def sample_patch(
     stack: NDArray[np.float32],
     inv_cell: float,
     ox: float,

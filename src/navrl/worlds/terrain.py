@@ -18,6 +18,8 @@ import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from navrl.core.kernels import batch_kernel
+
 F32 = np.float32
 
 
@@ -64,7 +66,7 @@ def bilinear_grad_at(
     return z, gx, gy
 
 
-@nb.njit(cache=True, parallel=True)
+@batch_kernel(rows_arg="x")
 def sample_heights(
     stack: NDArray[np.float32],
     inv_cell: float,
@@ -83,7 +85,7 @@ def sample_heights(
             out[m, k] = bilinear_at(h, inv_cell, ox, oy, x[m, k], y[m, k])
 
 
-@nb.njit(cache=True, parallel=True)
+@batch_kernel(rows_arg="x")
 def sample_height_grad(
     stack: NDArray[np.float32],
     inv_cell: float,
