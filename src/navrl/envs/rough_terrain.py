@@ -380,10 +380,13 @@ class RoughTerrainEnv(BatchedEnv):
                 self._patch = self._patch.copy()
                 self._patch_shared = False
             out = self._patch[:, 0] if rows is None else np.empty((len(pose), k, k), np.float32)
-            x, y, yaw = (np.ascontiguousarray(pose[:, k]) for k in range(3))
+            x, y, yaw = (np.ascontiguousarray(pose[:, column]) for column in range(3))
             bilinear = self.config.patch.interpolation == "bilinear"
-            sample_patch(p.stack, p.inv_cell, *p.origin, world, x, y, yaw, self.height[sel].copy(),
-                            self._patch_u, self._patch_v, self.config.patch.clip_m, bilinear, out)  # fmt: skip
+            clip = self.config.patch.clip_m
+            z = self.height[sel].copy()
+            sample_patch(
+                p.stack, p.inv_cell, *p.origin, world, x, y, yaw, z, self._patch_u, self._patch_v, clip, bilinear, out
+            )
             if rows is not None:
                 self._patch[rows, 0] = out
 
