@@ -77,10 +77,13 @@ def _touch_footprint(
             py = gy0 + s * a + c * b
             x_lo, x_hi = min(x_lo, px), max(x_hi, px)
             y_lo, y_hi = min(y_lo, py), max(y_hi, py)
-    acc = 0.0
+    flat = h.ravel()
+    acc = np.float32(0.0)
+    x0, x1 = np.uint64(max(int(x_lo), 0)), np.uint64(min(int(x_hi) + 2, nx))
     for iy in range(max(int(y_lo), 0), min(int(y_hi) + 2, ny)):
-        for ix in range(max(int(x_lo), 0), min(int(x_hi) + 2, nx), 16):  # 16 float32 = 64 bytes
-            acc += h[iy, ix]
+        base = np.uint64(iy) * np.uint64(nx)
+        for ix in range(x0, x1, np.uint64(16)):  # 16 float32 = one 64-byte line
+            acc += flat[base + ix]
     return acc
 
 
@@ -128,11 +131,16 @@ def sample_patch(
                         zz = h[min(max(int(fy + 0.5), 0), ny - 1), min(max(int(fx + 0.5), 0), nx - 1)]
                     out[m, i, j] = min(max(zz - zm, -clip), clip)
         else:
-            gx0 += 0.5  # nearest point, patch wholly inside the map: no clamping needed
+            # nearest point, patch wholly inside the map: no clamping, and unsigned flat indices
+            # (numba's signed 2D indexing adds a negative-index check to every load; ~25 % faster)
+            flat = h.ravel()
+            stride = np.uint64(nx)
+            gx0 += 0.5
             gy0 += 0.5
             for i in range(u.shape[0]):
                 bx = gx0 + c * u[i]
                 by = gy0 + s * u[i]
+                row = out[m, i]
                 for j in range(v.shape[0]):
-                    dz = h[int(by + c * v[j]), int(bx - s * v[j])] - zm
-                    out[m, i, j] = min(max(dz, -clip), clip)
+                    dz = flat[np.uint64(by + c * v[j]) * stride + np.uint64(bx - s * v[j])] - zm
+                    row[j] = min(max(dz, -clip), clip)
