@@ -61,7 +61,7 @@ class ElevationPatchConfig:
 @nb.njit(cache=True, inline="always")
 def _touch_footprint(
     h: NDArray[np.float32], gx0: float, gy0: float, c: float, s: float, u: NDArray[np.float64], v: NDArray[np.float64]
-) -> float:
+) -> np.float32:
     """Read one height per cache line of the patch's bounding box, and return their sum.
 
     A software prefetch: these loads are independent, so the CPU overlaps their cache misses,
