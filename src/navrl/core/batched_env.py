@@ -100,6 +100,10 @@ class BatchedEnv(VectorEnv, abc.ABC):
         """Per-step information of one row for the single-env face; subclasses add their own."""
         return {}
 
+    def planner_info(self) -> dict[str, Any]:
+        """Privileged state a classical planner may read (each env documents its keys)."""
+        return {}
+
     def _render_row(self, row: int) -> NDArray[np.uint8]:
         raise NotImplementedError(f"{type(self).__name__} does not render")
 

@@ -428,6 +428,37 @@ class RoughTerrainEnv(BatchedEnv):
             "reward_terms": {k: float(v[row]) for k, v in self.reward_terms.items()},
         }
 
+    def planner_info(self) -> dict[str, Any]:
+        """Privileged state for classical planners (arrays over all rows; views, do not modify).
+
+        What a planner may use of it is its own contract, stated in its docstring (seed 000's
+        ego-graph reads the terrain only where its expansion reaches; A* reads the whole map).
+        Keys: ``pose`` (N, 3) x, y, yaw; ``goal`` (N, 2); ``roll``, ``pitch`` (N,) [rad];
+        ``new_episode`` (N,) bool, rows whose episode began since the last step; ``world`` (N,)
+        index into ``heights``; ``world_id`` (N,) world ids (stable keys for caching plans);
+        ``heights`` (P, H, W) the pool's heightmaps; ``cell_m``; ``origin`` (x0, y0);
+        ``map_size_m``; ``edge_m`` (the centre must stay this far inside the map);
+        ``vehicle`` (:class:`GridYawVehicleConfig`); ``max_tilt_deg``; ``goal_tolerance_m``.
+        """
+        p = self.pool
+        return {
+            "pose": self.pose,
+            "goal": self.goal,
+            "roll": self.roll,
+            "pitch": self.pitch,
+            "new_episode": self.elapsed == 0,
+            "world": self.world,
+            "world_id": p._world_of[self.world],
+            "heights": p.stack,
+            "cell_m": p.cell_m,
+            "origin": p.origin,
+            "map_size_m": p.size_m,
+            "edge_m": self._edge,
+            "vehicle": self.config.vehicle,
+            "max_tilt_deg": self.config.max_tilt_deg,
+            "goal_tolerance_m": self.config.goal_tolerance_m,
+        }
+
     def terrain_of(self, row: int) -> Any:
         """The :class:`~navrl.worlds.terrain.Terrain` robot ``row`` drives on (privileged)."""
         return self.pool.terrain(int(self.world[row]))

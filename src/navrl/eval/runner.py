@@ -63,7 +63,7 @@ def run_episodes(
     records: list[EpisodeRecord] = []
     while (done_count < quota).any():
         t0 = time.perf_counter()
-        actions = policy.act(obs)
+        actions = policy.act(obs, env.planner_info())
         act_time += (time.perf_counter() - t0) / n
         obs, _, terminated, truncated, info = env.step(actions)
         for i in np.flatnonzero(terminated | truncated):
