@@ -36,6 +36,24 @@ def main(argv: list[str] | None = None) -> int:
 
     sub.add_parser("envs", help="list the registered environments")
 
+    ev = sub.add_parser(
+        "eval",
+        help="evaluate policies on a test set and report the seeds' tables",
+        description="Evaluate policies on a test set. A policy spec is NAME[:ARG][@SENSING], e.g. ego-graph:5, "
+        "potential-field@zero; without @SENSING a planner runs with the sensing it corresponds to.",
+    )
+    ev.add_argument("--policy", action="append", required=True, help="policy spec; repeat for several")
+    ev.add_argument("--test-set", default="rough-terrain-100", help="shipped name or path of a test-set file")
+    ev.add_argument("--env", default=None, help="env id (checked against the test set's)")
+    ev.add_argument("--sensing", default=None, help="sensing for every policy without @SENSING")
+    ev.add_argument("--trajectories", type=int, default=4, help="cases whose paths are plotted")
+    ev.add_argument("--out", type=Path, default=None, help="run folder (default runs/eval-<test set>)")
+
+    ts = sub.add_parser("testset", help="generate or show a shipped test set")
+    ts.add_argument("action", choices=["generate", "show"])
+    ts.add_argument("name")
+    ts.add_argument("--out", type=Path, default=None, help="file to write (default: the shipped file)")
+
     terrain = sub.add_parser("terrain", help="generate a terrain, print statistics, save a heatmap")
     terrain.add_argument("--kind", choices=["hills", "perlin"], default="hills")
     terrain.add_argument("--seed", type=int, default=0)
@@ -49,6 +67,10 @@ def main(argv: list[str] | None = None) -> int:
             return _demo(args)
         if args.command == "envs":
             return _envs()
+        if args.command == "eval":
+            return _eval(args, argv)
+        if args.command == "testset":
+            return _testset(args)
         return _terrain(args)
     except ValueError as err:  # bad input: a clear message, no stack trace
         print(f"navrl {args.command}: error: {err}", file=sys.stderr)
@@ -146,6 +168,69 @@ def _png(frame: np.ndarray) -> bytes:
     buffer = io.BytesIO()
     imsave(buffer, frame, format="png")
     return buffer.getvalue()
+
+
+def _eval(args: argparse.Namespace, argv: list[str] | None) -> int:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from navrl.eval.evaluate import evaluate
+    from navrl.eval.report import print_tables, write_report
+    from navrl.eval.test_sets import load_test_set
+    from navrl.planners.registry import make_planner
+
+    test_set = load_test_set(args.test_set)
+    planners = [make_planner(spec) for spec in args.policy]  # fail on a bad spec before any work
+    evaluations = []
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as bar:
+        for (policy, sensing), spec in zip(planners, args.policy, strict=True):
+            sensing = args.sensing if args.sensing and "@" not in spec else sensing
+            task = bar.add_task(f"{policy.name:>16s} ({sensing})", total=len(test_set.cases))
+            evaluations.append(
+                evaluate(
+                    policy,
+                    test_set,
+                    sensing=sensing,
+                    env_id=args.env,
+                    trajectories=args.trajectories,
+                    on_case=partial(_advance, bar, task),
+                )
+            )
+    print_tables(evaluations, test_set.name)
+    out = args.out or Path("runs") / f"eval-{test_set.name}"
+    command = "navrl " + " ".join(argv if argv is not None else sys.argv[1:])
+    write_report(out, evaluations, test_set=test_set, command=command, terrain_of=_terrain_lookup(test_set))
+    print(f"report in {out}/")
+    return 0
+
+
+def _terrain_lookup(test_set: Any) -> Any:
+    """world id -> Terrain of a test set's worlds (for plots)."""
+    from navrl.core.config import build
+    from navrl.worlds.generators import TerrainConfig
+    from navrl.worlds.pool import WorldPool, WorldPoolConfig
+
+    options = test_set.env_options
+    pool = WorldPool(build(TerrainConfig, options.get("terrain")), build(WorldPoolConfig, options.get("pool")), 1)
+
+    def lookup(world: int) -> Any:
+        return pool.terrain(pool.acquire_world(world, np.zeros(0, np.int64)))
+
+    return lookup
+
+
+def _testset(args: argparse.Namespace) -> int:
+    from navrl.eval.test_sets import generate_test_set, load_test_set, save_test_set, shipped_path
+
+    if args.action == "show":
+        ts = load_test_set(args.name)
+        print(f"{ts.name}: {len(ts.cases)} cases on worlds {ts.worlds} of {ts.env_id}; {ts.description}")
+        print(f"env options: {json.dumps(ts.env_options)}; regenerate: {ts.command}")
+        return 0
+    ts = generate_test_set(args.name)
+    path = args.out or shipped_path(args.name)
+    save_test_set(ts, path)
+    print(f"wrote {len(ts.cases)} cases to {path}")
+    return 0
 
 
 def _envs() -> int:

@@ -47,6 +47,8 @@ class GridYawVehicleConfig:
     """Distance between front and rear wheel contacts [m]."""
     width_m: float = 0.4
     """Distance between left and right wheel contacts [m]."""
+    step_duration_s: float = 0.5
+    """Simulated time of one action [s] (0.4 m/s forward); used to report time and speed only."""
 
     def __post_init__(self) -> None:
         check_range("GridYawVehicleConfig.forward_step_m", self.forward_step_m, 0.0, 10.0, low_open=True)
@@ -54,6 +56,7 @@ class GridYawVehicleConfig:
         check_range("GridYawVehicleConfig.turn_advance_m", self.turn_advance_m, 0.0, 10.0)
         check_range("GridYawVehicleConfig.length_m", self.length_m, 0.0, 20.0, low_open=True)
         check_range("GridYawVehicleConfig.width_m", self.width_m, 0.0, 20.0, low_open=True)
+        check_range("GridYawVehicleConfig.step_duration_s", self.step_duration_s, 0.0, 60.0, low_open=True)
 
     @property
     def radius_m(self) -> float:

@@ -1,0 +1,521 @@
+"""A* on a terrain cost grid, and a planner that follows its path (seed 003, section III-C).
+
+Seed 003 plans with A* on the terrain discretised into a grid whose cells carry a traversal cost
+from local elevation gradients; steep cells get a prohibitively high cost; each cell has 8
+neighbours, diagonal steps cost sqrt(2) times an axial one; ``f(n) = g(n) + h(n)`` with
+``h(n) = lambda * Euclidean distance to the goal``. Here:
+
+* :func:`cost_grid`: cost factor per cell ``1 + beta * |grad T|`` (``|grad T|`` from
+  :func:`numpy.gradient`, i.e. the tangent of the slope), ``impassable_cost`` where the slope
+  exceeds ``max_slope_deg``.
+* :func:`astar`: the search, a numba kernel with a binary heap on preallocated arrays.
+  The cost of a step is its length [m] times the mean cost factor of the two cells it joins
+  (half the step lies in each cell), so a step costs at least its length and ``lambda = 1``
+  makes the Euclidean heuristic admissible and consistent: the path is optimal.
+* :class:`AStar`: the policy. It plans on the whole map (privileged) and follows the path with
+  the vehicle's three discrete actions (pure pursuit).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import Any
+
+import numba as nb
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from navrl.core.config import check_range
+from navrl.robots.grid_yaw import FORWARD, LEFT, RIGHT, wrap_angle
+
+_SQRT2 = math.sqrt(2.0)
+_CACHE_WORLDS = 16  # cost grids kept (LRU); 16 MB each for the default 2001 x 2001 map
+_FINGERPRINT_STEP = 97  # heightmap probe spacing [cells] that tells worlds with equal ids apart
+
+
+@dataclass(frozen=True)
+class AStarConfig:
+    """Cost model, search and path following of :class:`AStar` (defaults measured on RoughTerrain-v0)."""
+
+    roughness_weight: float = 1.0
+    """beta [-]: a cell's cost factor is ``1 + beta * |grad T|`` (|grad T| = tan(slope)), in [0, 1000]."""
+    max_slope_deg: float = 35.0
+    """Cells steeper than this are impassable [deg], in (0, 90]. The vehicle tips over at 60 deg of
+    roll or pitch; its tilt is the slope averaged over its 0.5 m x 0.4 m footprint, while this is
+    the 0.1 m-cell slope, and the vehicle strays up to ``replan_distance_m`` from the path and
+    cuts corners by up to ``lookahead_m``. 35 deg keeps that margin; steeper limits tip more
+    vehicles over, flatter ones leave too little passable ground (see benchmarks/astar_planning.py)."""
+    impassable_cost: float = 1.0e6
+    """Cost factor of an impassable cell [-], in [1, 1e12]: finite, so the planner still returns
+    a path (the least bad one) when no safe route exists."""
+    heuristic_weight: float = 1.0
+    """lambda [-]: ``h = lambda * Euclidean distance``, in [0, 100]; 1 is admissible (every step costs
+    at least its length), so the path is optimal; > 1 expands fewer cells for a path at most
+    lambda times the optimum."""
+    grid_stride: int = 1
+    """Plan on every k-th grid point [cells], in [1, 16]; k > 1 searches a k^2 times smaller grid
+    whose cost factors are those of the points kept."""
+    lookahead_m: float = 1.0
+    """Pure pursuit: the vehicle steers to the path point this far ahead along the path [m],
+    in (0, 100]. It must exceed the turning circle (15 deg and 0.1 m per turn: ~0.4 m radius)."""
+    replan_distance_m: float = 1.0
+    """Re-plan when the vehicle is farther than this from its path [m], in (0, 100]."""
+    heading_tolerance_deg: float = 7.5
+    """Drive forward when the waypoint lies within this angle of the heading, else turn [deg],
+    in (0, 180]; half the 15 deg turn step, so a turn never overshoots the tolerance band."""
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        check_range(f"{name}.roughness_weight", self.roughness_weight, 0.0, 1000.0)
+        check_range(f"{name}.max_slope_deg", self.max_slope_deg, 0.0, 90.0, low_open=True)
+        check_range(f"{name}.impassable_cost", self.impassable_cost, 1.0, 1.0e12)
+        check_range(f"{name}.heuristic_weight", self.heuristic_weight, 0.0, 100.0)
+        if not isinstance(self.grid_stride, int | np.integer) or isinstance(self.grid_stride, bool):
+            raise ValueError(f"{name}.grid_stride must be an integer in [1, 16]; got {self.grid_stride!r}")
+        check_range(f"{name}.grid_stride", int(self.grid_stride), 1, 16)
+        check_range(f"{name}.lookahead_m", self.lookahead_m, 0.0, 100.0, low_open=True)
+        check_range(f"{name}.replan_distance_m", self.replan_distance_m, 0.0, 100.0, low_open=True)
+        check_range(f"{name}.heading_tolerance_deg", self.heading_tolerance_deg, 0.0, 180.0, low_open=True)
+
+
+def cost_grid(heights: ArrayLike, cell_m: float, config: AStarConfig | None = None) -> NDArray[np.float32]:
+    """Cost factor [-] of every grid point of ``heights`` (H, W) [m] with spacing ``cell_m`` [m].
+
+    ``1 + roughness_weight * |grad T|`` from central differences (:func:`numpy.gradient`),
+    ``impassable_cost`` where the slope exceeds ``max_slope_deg``. Every factor is >= 1.
+    """
+    config = config or AStarConfig()
+    h = np.asarray(heights, np.float32)
+    if h.ndim != 2 or min(h.shape) < 2:
+        raise ValueError(f"cost_grid: heights must be a 2D array of at least 2 x 2; got shape {h.shape}")
+    check_range("cost_grid: cell_m", cell_m, 0.0, low_open=True)
+    gy, gx = np.gradient(h, np.float32(cell_m))
+    grad = np.hypot(gx, gy)
+    cost = 1.0 + np.float32(config.roughness_weight) * grad
+    cost[grad > np.float32(math.tan(math.radians(config.max_slope_deg)))] = config.impassable_cost
+    return cost.astype(np.float32, copy=False)
+
+
+# ---------------------------------------------------------------------------------------- search
+class AStarWorkspace:
+    """Search arrays for one grid shape, allocated once and reused by every search on that shape.
+
+    A node's entries are valid only while ``stamp[node] == run``: a new search bumps ``run``
+    instead of clearing ~100 MB (2001 x 2001 grid), so its set-up cost does not grow with the map.
+    """
+
+    def __init__(self, shape: tuple[int, int]) -> None:
+        n = int(shape[0]) * int(shape[1])
+        self.shape = (int(shape[0]), int(shape[1]))
+        self.g = np.empty(n, np.float64)  # cost from the start [m]
+        self.parent = np.empty(n, np.int32)
+        self.slot = np.empty(n, np.int32)  # position in the heap; -1 once closed
+        self.stamp = np.zeros(n, np.int32)
+        self.heap_node = np.empty(n, np.int32)
+        self.heap_f = np.empty(n, np.float64)
+        self.heap_g = np.empty(n, np.float64)
+        self.run = 0
+        self.expanded = 0
+        """Nodes closed by the last search."""
+
+    def next_run(self) -> int:
+        if self.run >= np.iinfo(np.int32).max - 1:
+            self.stamp[:] = 0
+            self.run = 0
+        self.run += 1
+        return self.run
+
+
+@nb.njit(cache=True, inline="always")
+def _before(i: int, j: int, heap_f: NDArray[np.float64], heap_g: NDArray[np.float64]) -> bool:
+    """Heap order: smaller f first; on equal f the deeper node (larger g), which reaches the goal sooner."""
+    return heap_f[i] < heap_f[j] or (heap_f[i] == heap_f[j] and heap_g[i] > heap_g[j])
+
+
+@nb.njit(cache=True, inline="always")
+def _swap(
+    i: int,
+    j: int,
+    heap_node: NDArray[np.int32],
+    heap_f: NDArray[np.float64],
+    heap_g: NDArray[np.float64],
+    slot: NDArray[np.int32],
+) -> None:
+    ni = heap_node[i]
+    nj = heap_node[j]
+    heap_node[i] = nj
+    heap_node[j] = ni
+    slot[nj] = i
+    slot[ni] = j
+    f = heap_f[i]
+    heap_f[i] = heap_f[j]
+    heap_f[j] = f
+    g = heap_g[i]
+    heap_g[i] = heap_g[j]
+    heap_g[j] = g
+
+
+@nb.njit(cache=True, inline="always")
+def _sift_up(
+    i: int,
+    heap_node: NDArray[np.int32],
+    heap_f: NDArray[np.float64],
+    heap_g: NDArray[np.float64],
+    slot: NDArray[np.int32],
+) -> None:
+    while i > 0:
+        up = (i - 1) >> 1
+        if not _before(i, up, heap_f, heap_g):
+            break
+        _swap(i, up, heap_node, heap_f, heap_g, slot)
+        i = up
+
+
+@nb.njit(cache=True, inline="always")
+def _sift_down(
+    i: int,
+    size: int,
+    heap_node: NDArray[np.int32],
+    heap_f: NDArray[np.float64],
+    heap_g: NDArray[np.float64],
+    slot: NDArray[np.int32],
+) -> None:
+    while True:
+        left = 2 * i + 1
+        if left >= size:
+            break
+        best = left
+        if left + 1 < size and _before(left + 1, left, heap_f, heap_g):
+            best = left + 1
+        if not _before(best, i, heap_f, heap_g):
+            break
+        _swap(i, best, heap_node, heap_f, heap_g, slot)
+        i = best
+
+
+@nb.njit(cache=True)
+def _search(
+    cost: NDArray[np.float32],
+    start: int,
+    goal: int,
+    heuristic_weight: float,
+    cell_m: float,
+    run: int,
+    g: NDArray[np.float64],
+    parent: NDArray[np.int32],
+    slot: NDArray[np.int32],
+    stamp: NDArray[np.int32],
+    heap_node: NDArray[np.int32],
+    heap_f: NDArray[np.float64],
+    heap_g: NDArray[np.float64],
+) -> tuple[float, int]:
+    """A* from node ``start`` to ``goal`` (flat indices into ``cost``); returns (cost [m], nodes closed).
+
+    The cost is ``inf`` when the goal cannot be reached (only through cells of infinite cost).
+    """
+    rows, cols = cost.shape
+    flat = cost.ravel()
+    gi, gj = goal // cols, goal % cols
+    di = np.array([0, 0, 1, -1, 1, 1, -1, -1])
+    dj = np.array([1, -1, 0, 0, 1, -1, 1, -1])
+    step = np.array([1.0, 1.0, 1.0, 1.0, _SQRT2, _SQRT2, _SQRT2, _SQRT2]) * (0.5 * cell_m)
+    hw = heuristic_weight * cell_m
+
+    stamp[start] = run
+    g[start] = 0.0
+    parent[start] = -1
+    si, sj = start // cols, start % cols
+    heap_node[0] = start
+    heap_g[0] = 0.0
+    heap_f[0] = hw * math.sqrt((si - gi) ** 2 + (sj - gj) ** 2)
+    slot[start] = 0
+    size = 1
+    closed = 0
+    while size > 0:
+        node = heap_node[0]
+        size -= 1
+        if size > 0:
+            _swap(0, size, heap_node, heap_f, heap_g, slot)
+            _sift_down(0, size, heap_node, heap_f, heap_g, slot)
+        slot[node] = -1
+        closed += 1
+        if node == goal:
+            return g[node], closed
+        i, j = node // cols, node % cols
+        c_here = flat[node]
+        g_here = g[node]
+        for k in range(8):
+            ni = i + di[k]
+            nj = j + dj[k]
+            if ni < 0 or ni >= rows or nj < 0 or nj >= cols:
+                continue
+            nb_node = ni * cols + nj
+            c_there = flat[nb_node]
+            if c_there == np.inf:
+                continue
+            seen = stamp[nb_node] == run
+            if seen and slot[nb_node] < 0:
+                continue  # closed: with a consistent heuristic its g is final
+            g_new = g_here + step[k] * (c_here + c_there)
+            if seen and g_new >= g[nb_node]:
+                continue
+            g[nb_node] = g_new
+            parent[nb_node] = node
+            f_new = g_new + hw * math.sqrt((ni - gi) ** 2 + (nj - gj) ** 2)
+            if seen:  # decrease key
+                pos = slot[nb_node]
+            else:
+                stamp[nb_node] = run
+                pos = size
+                heap_node[pos] = nb_node
+                slot[nb_node] = pos
+                size += 1
+            heap_f[pos] = f_new
+            heap_g[pos] = g_new
+            _sift_up(pos, heap_node, heap_f, heap_g, slot)
+    return np.inf, closed
+
+
+@nb.njit(cache=True)
+def _trace(parent: NDArray[np.int32], goal: int, cols: int) -> NDArray[np.int64]:
+    """(K, 2) (row, col) of the path from the start to ``goal`` by following parents."""
+    count = 1
+    node = goal
+    while parent[node] >= 0:
+        node = parent[node]
+        count += 1
+    path = np.empty((count, 2), np.int64)
+    node = goal
+    for k in range(count - 1, -1, -1):
+        path[k, 0] = node // cols
+        path[k, 1] = node % cols
+        node = parent[node]
+    return path
+
+
+def astar(
+    cost: NDArray[np.float32],
+    start_ij: ArrayLike,
+    goal_ij: ArrayLike,
+    heuristic_weight: float = 1.0,
+    cell_m: float = 1.0,
+    *,
+    workspace: AStarWorkspace | None = None,
+) -> tuple[NDArray[np.int64], float]:
+    """Least-cost 8-connected path on ``cost`` (H, W) from ``start_ij`` to ``goal_ij`` (row, col).
+
+    A step between neighbouring cells a, b costs ``length * (cost[a] + cost[b]) / 2`` with
+    ``length`` = ``cell_m`` axially and ``sqrt(2) * cell_m`` diagonally; cells of infinite cost
+    are never entered. Cost factors must be >= 1 for the heuristic ``heuristic_weight * cell_m *
+    Euclidean cells`` to be admissible at weight 1 (then the path is optimal; at weight w > 1 its
+    cost is at most w times the optimum). Returns the path, (K, 2) int64 (row, col) from start to
+    goal inclusive, and its cost [m], or an empty (0, 2) path and ``inf`` if the goal is
+    unreachable. ``workspace`` (for this grid shape) avoids allocating the search arrays anew.
+    """
+    cost = np.ascontiguousarray(cost, np.float32)
+    if cost.ndim != 2 or cost.size == 0:
+        raise ValueError(f"astar: cost must be a non-empty 2D array; got shape {cost.shape}")
+    if cost.size >= np.iinfo(np.int32).max:
+        raise ValueError(f"astar: cost grid of {cost.size} cells is too large (max 2**31 - 1)")
+    check_range("astar: heuristic_weight", heuristic_weight, 0.0)
+    check_range("astar: cell_m", cell_m, 0.0, low_open=True)
+    cols = cost.shape[1]
+    s, t = _cell(start_ij, cost.shape, "start_ij"), _cell(goal_ij, cost.shape, "goal_ij")
+    if workspace is None:
+        workspace = AStarWorkspace(cost.shape)
+    elif workspace.shape != cost.shape:
+        raise ValueError(f"astar: workspace is for shape {workspace.shape}; cost has shape {cost.shape}")
+    w = workspace
+    total, w.expanded = _search(
+        cost,
+        s[0] * cols + s[1],
+        t[0] * cols + t[1],
+        float(heuristic_weight),
+        float(cell_m),
+        w.next_run(),
+        w.g,
+        w.parent,
+        w.slot,
+        w.stamp,
+        w.heap_node,
+        w.heap_f,
+        w.heap_g,
+    )
+    if not math.isfinite(total):
+        return np.zeros((0, 2), np.int64), math.inf
+    return _trace(w.parent, t[0] * cols + t[1], cols), float(total)
+
+
+def _cell(ij: ArrayLike, shape: tuple[int, int], what: str) -> tuple[int, int]:
+    v = np.asarray(ij)
+    if v.shape != (2,) or not np.issubdtype(v.dtype, np.integer) or not (0 <= v[0] < shape[0] and 0 <= v[1] < shape[1]):
+        raise ValueError(f"astar: {what} must be integer (row, col) inside the grid {shape}; got {ij!r}")
+    return int(v[0]), int(v[1])
+
+
+# ---------------------------------------------------------------------------------------- planner
+class AStar:
+    """Seed 003's A* baseline: plan a least-cost path on the full terrain map, then follow it.
+
+    Knows: **the whole map**. A* is the one baseline that sees the full terrain grid
+    (privileged: ``info["heights"]`` of the robot's world), besides the pose and the goal. It
+    reads only ``info`` from :meth:`RoughTerrainEnv.planner_info` and ignores ``obs``.
+
+    Per row it keeps a plan (waypoints [m]). It plans when the row starts a new episode, when it
+    has no plan, or when the vehicle is farther than ``replan_distance_m`` from its path. Cost
+    grids are computed once per world (cached by world id and a fingerprint of the heights) and
+    search arrays once per grid shape. Following is pure pursuit with the vehicle's own actions,
+    vectorised over rows: aim at the path point ``lookahead_m`` ahead of the nearest one, turn
+    (``1`` right, ``2`` left) while the bearing to it exceeds ``heading_tolerance_deg``, else
+    drive forward. Planning loops over the rows that need it, in Python.
+
+    Counters: ``plans`` (searches run), ``cost_grids_built``, ``planning_time_s`` (total search
+    wall clock) and ``expanded`` (nodes closed, summed).
+    """
+
+    name = "a-star"
+
+    def __init__(self, config: AStarConfig | None = None) -> None:
+        if config is not None and not isinstance(config, AStarConfig):
+            raise ValueError(f"AStar config must be an AStarConfig or None; got {config!r}")
+        self.config = config or AStarConfig()
+        self._grids: OrderedDict[tuple[int, tuple[int, ...], int], NDArray[np.float32]] = OrderedDict()
+        self._workspaces: dict[tuple[int, int], AStarWorkspace] = {}
+        self._paths: list[NDArray[np.float64] | None] = []
+        self._xy = np.zeros((0, 0, 2))  # (N, K_max, 2) waypoints [m], padded with the last one
+        self._arc = np.zeros((0, 0))  # (N, K_max) distance along the path [m], padded with inf
+        self._length = np.zeros(0, np.int64)
+        self._progress = np.zeros(0, np.int64)  # index of the path point nearest the vehicle so far
+        self._spacing = 0.1  # distance between neighbouring grid points of the plans [m]
+        self.plans = 0
+        self.cost_grids_built = 0
+        self.planning_time_s = 0.0
+        self.expanded = 0
+
+    # ------------------------------------------------------------------ policy
+    def act(self, obs: Any, info: Any = None) -> NDArray[np.int64]:
+        if not isinstance(info, dict) or "heights" not in info:
+            raise ValueError("AStar.act needs info=env.planner_info() (pose, goal, heights, ...); got none")
+        pose = np.asarray(info["pose"], np.float64)
+        goal = np.asarray(info["goal"], np.float64)
+        n = len(pose)
+        self._spacing = float(info["cell_m"]) * self.config.grid_stride
+        if len(self._paths) != n:
+            self._paths = [None] * n
+            self._layout(np.arange(n))
+        new = np.asarray(info["new_episode"], bool)
+        need = new | np.array([p is None for p in self._paths])
+        dist, target = self._follow(pose)
+        need |= dist > self.config.replan_distance_m
+        rows = np.flatnonzero(need)
+        if rows.size:
+            for i in rows:
+                self._paths[i] = self._plan(info, int(i), pose[i], goal[i])
+            self._layout(rows)
+            dist, target = self._follow(pose)
+        bearing = np.arctan2(target[:, 1] - pose[:, 1], target[:, 0] - pose[:, 0])
+        error = wrap_angle(bearing - pose[:, 2])
+        tol = math.radians(self.config.heading_tolerance_deg)
+        return np.where(error > tol, LEFT, np.where(error < -tol, RIGHT, FORWARD)).astype(np.int64)
+
+    # ------------------------------------------------------------------ planning
+    def cost_grid_for(self, info: dict[str, Any], row: int) -> NDArray[np.float32]:
+        """The (strided) cost grid of row ``row``'s world, computed on first use and cached."""
+        heights = info["heights"][int(info["world"][row])]
+        # world ids repeat across envs with other pool seeds or terrain configs: add a fingerprint
+        probe = heights[::_FINGERPRINT_STEP, ::_FINGERPRINT_STEP]
+        key = (int(info["world_id"][row]), heights.shape, hash(probe.tobytes()))
+        grid = self._grids.get(key)
+        if grid is None:
+            k = self.config.grid_stride
+            grid = np.ascontiguousarray(cost_grid(heights, float(info["cell_m"]), self.config)[::k, ::k])
+            self._grids[key] = grid
+            self.cost_grids_built += 1
+            while len(self._grids) > _CACHE_WORLDS:
+                self._grids.popitem(last=False)
+        else:
+            self._grids.move_to_end(key)
+        return grid
+
+    def _plan(
+        self, info: dict[str, Any], row: int, pose: NDArray[np.float64], goal: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        cost = self.cost_grid_for(info, row)
+        spacing = float(info["cell_m"]) * self.config.grid_stride
+        ox, oy = (float(v) for v in info["origin"])
+        rows, cols = cost.shape
+
+        def to_cell(x: float, y: float) -> NDArray[np.int64]:
+            i = min(max(round((y - oy) / spacing), 0), rows - 1)
+            j = min(max(round((x - ox) / spacing), 0), cols - 1)
+            return np.array([i, j], np.int64)
+
+        ws = self._workspaces.get(cost.shape)
+        if ws is None:
+            ws = self._workspaces[cost.shape] = AStarWorkspace(cost.shape)
+        t0 = time.perf_counter()
+        path, _ = astar(
+            cost,
+            to_cell(pose[0], pose[1]),
+            to_cell(goal[0], goal[1]),
+            self.config.heuristic_weight,
+            spacing,
+            workspace=ws,
+        )
+        self.planning_time_s += time.perf_counter() - t0
+        self.plans += 1
+        self.expanded += ws.expanded
+        xy = np.empty((len(path) + 1, 2))
+        xy[:-1, 0] = ox + path[:, 1] * spacing
+        xy[:-1, 1] = oy + path[:, 0] * spacing
+        xy[-1] = goal  # end exactly on the goal, not on its grid point
+        return xy
+
+    # ------------------------------------------------------------------ following
+    def _layout(self, replanned: NDArray[np.int64]) -> None:
+        """Pack the rows' paths into padded arrays for vectorised following; ``replanned`` start anew."""
+        n = len(self._paths)
+        lengths = np.array([0 if p is None else len(p) for p in self._paths], np.int64)
+        k = int(lengths.max(initial=1))
+        xy = np.zeros((n, k, 2))
+        arc = np.full((n, k), np.inf)
+        for i, p in enumerate(self._paths):
+            if p is None:
+                continue
+            xy[i, : len(p)] = p
+            xy[i, len(p) :] = p[-1]
+            arc[i, 0] = 0.0
+            arc[i, 1 : len(p)] = np.cumsum(np.hypot(*np.diff(p, axis=0).T))
+        if len(self._progress) != n:
+            self._progress = np.zeros(n, np.int64)
+        self._progress[replanned] = 0
+        self._xy, self._arc, self._length = xy, arc, lengths
+
+    def _follow(self, pose: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Distance of every vehicle to its path [m] (inf without one) and its pursuit target (N, 2)."""
+        n, k = self._arc.shape
+        c = self.config
+        if k == 0 or n == 0:
+            return np.full(n, np.inf), pose[:, :2].copy()
+        # path points lie one grid step apart (diagonals further), so this window holds the
+        # lookahead point and lets the nearest point run ahead of a vehicle that cut a corner
+        window = min(k, max(8, math.ceil(3.0 * (c.lookahead_m + c.replan_distance_m) / self._spacing)))
+        rows = np.arange(n)[:, None]
+        idx = np.minimum(self._progress[:, None] + np.arange(window), k - 1)
+        pts = self._xy[rows, idx]
+        d = np.hypot(pts[..., 0] - pose[:, None, 0], pts[..., 1] - pose[:, None, 1])
+        d[~np.isfinite(self._arc[rows, idx])] = np.inf
+        nearest = np.argmin(d, axis=1)
+        dist = d[np.arange(n), nearest]
+        self._progress = np.where(np.isfinite(dist), idx[np.arange(n), nearest], self._progress)
+        # pursuit target: the first point at least lookahead_m along the path past the nearest one
+        idx = np.minimum(self._progress[:, None] + np.arange(window), k - 1)
+        arc = self._arc[rows, idx]
+        ahead = np.isfinite(arc) & (arc >= self._arc[np.arange(n), self._progress][:, None] + c.lookahead_m)
+        last = np.minimum(self._length - 1, idx[:, -1]).clip(0)
+        target_idx = np.where(ahead.any(axis=1), idx[np.arange(n), np.argmax(ahead, axis=1)], last)
+        target = self._xy[np.arange(n), target_idx]
+        return dist, target

@@ -1,0 +1,121 @@
+"""Potential field with bearing-only navigation (seed 000, "Baseline-1"): the zero-range baseline.
+
+Seed 000 scores a heading by
+
+    U(x, y, yaw) = heading(yaw)^2 + alpha * |grad T(x, y)| * cos(4 * (theta_G - yaw))
+
+(attraction to the goal plus repulsion from high gradients) and compares it with the DRL agent
+that has zero-range sensing (IMU only: roll, pitch, angle to goal). :class:`PotentialField`
+evaluates ``U`` at the yaw each of the three actions leads to and takes the smallest.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from navrl.core.config import build, check_range
+from navrl.robots.grid_yaw import wrap_angle
+
+
+def zero_range_state(obs: Any, who: str) -> NDArray[np.float64]:
+    """Columns roll, pitch, angle to goal [rad] of ``obs`` (a ``(N, >=3)`` array or a Dict with "state").
+
+    Raises ``ValueError`` naming ``who`` when the observation has another shape or holds non-finite values.
+    """
+    state = obs["state"] if isinstance(obs, dict) else obs
+    s = np.asarray(state, dtype=np.float64)
+    if s.ndim == 1:
+        s = s[None]
+    if s.ndim != 2 or s.shape[1] < 3:
+        raise ValueError(
+            f"{who}.act needs observations of shape (N, >=3) (roll, pitch, angle to goal first); "
+            f"got shape {np.shape(state)}"
+        )
+    s = s[:, :3]
+    if not np.all(np.isfinite(s)):
+        raise ValueError(f"{who}.act got non-finite roll / pitch / angle to goal")
+    return s
+
+
+def gradient_from_attitude(roll: NDArray[np.float64], pitch: NDArray[np.float64]) -> NDArray[np.float64]:
+    """|grad T| [m/m] of the plane under the wheels, from the vehicle's roll and pitch [rad].
+
+    On a plane ``z = g . (x, y)`` the vehicle pitches by ``atan(-g . forward)`` and rolls by
+    ``atan(g . left)`` (see :mod:`navrl.robots.grid_yaw`); forward and left are orthonormal, so
+    ``|g| = sqrt(tan^2 roll + tan^2 pitch)`` whatever the heading. On curved ground it is the
+    gradient of the least-squares plane through the four wheel contacts.
+    """
+    return np.sqrt(np.tan(roll) ** 2 + np.tan(pitch) ** 2)
+
+
+@dataclass(frozen=True)
+class PotentialFieldConfig:
+    """Weights of seed 000's potential field (Baseline-1)."""
+
+    alpha: float = 0.3
+    """Weight alpha of the terrain term [rad^2 per unit gradient (m/m)], >= 0; 0 is bearing-only.
+    Default chosen by a sweep on training episodes (see :class:`PotentialField`)."""
+    turn_step_deg: float = 15.0
+    """Yaw change of one turn action [deg], in (0, 180]; must match the vehicle's
+    ``GridYawVehicleConfig.turn_step_deg`` (the planner's model of its own actions)."""
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        check_range(f"{name}.alpha", self.alpha, 0.0, 1000.0)
+        check_range(f"{name}.turn_step_deg", self.turn_step_deg, 0.0, 180.0, low_open=True)
+
+
+class PotentialField:
+    """Seed 000's Baseline-1: take the action whose resulting yaw minimises the potential ``U``.
+
+    **Knows** exactly what zero-range sensing gives: observation columns 0, 1, 2 — roll and
+    pitch [rad, within (-pi/2, pi/2)] and the angle from the heading to the goal [rad, in
+    [-pi, pi)] — of a ``Box`` observation ``(N, >=3)`` or of the ``"state"`` entry of a ``Dict``
+    one. It reads nothing from ``info`` (no pose, no map, no goal position).
+
+    **Computes** (seed 000, Baseline-1 formula), for each action ``a`` with yaw change
+    ``dyaw_a`` (0, -turn step, +turn step for forward, right, left):
+
+    - ``heading_a = wrap(bearing - dyaw_a)`` in [-pi, pi): the angle to the goal after the
+      action's yaw change, i.e. ``theta_G - yaw_a`` with ``theta_G`` the world direction of the
+      goal seen from the current position (the vehicle knows only that angle, so the few
+      centimetres a turn also advances are ignored);
+    - ``|grad T|`` at the vehicle = ``sqrt(tan^2 roll + tan^2 pitch)``, the gradient of the plane
+      under the wheels (:func:`gradient_from_attitude`): zero-range sensing has no other
+      terrain information, and it is the same whatever the action, so the terrain term only
+      reshapes the heading preference by ``cos(4 * heading_a)`` — on steep ground headings about
+      45 deg off the goal become cheaper, which is where the footprint tilts least on a plane;
+    - ``U_a = heading_a^2 + alpha * |grad T| * cos(4 * heading_a)`` with headings in radians;
+      ties go to the lowest action index (forward first).
+
+    With ``alpha = 0`` it is bearing-only driving with a threshold of half a turn step
+    (:class:`~navrl.planners.bearing.BearingOnly`).
+
+    **Default alpha** (0.3) from a sweep on training episodes (``navrl.make_vec(
+    "navrl/RoughTerrain-v0", num_envs=200, sensing="zero")``, ``run_episodes(..., 200,
+    seed=12345)``), success [%]: alpha 0: 53.0, 0.05: 53.0, 0.1: 53.5, 0.2: 54.5, 0.3: 56.0,
+    0.5: 54.0, 1: 47.5, 2: 39.0, 5: 22.5. The terrain term helps little: the gradient at the
+    vehicle says nothing about where the ground gets steeper.
+    """
+
+    name = "potential-field"
+
+    def __init__(self, config: PotentialFieldConfig | dict[str, Any] | None = None) -> None:
+        self.config = build(PotentialFieldConfig, config)
+        d = math.radians(self.config.turn_step_deg)
+        self._dyaw = np.array([0.0, -d, d])  # forward, right, left (navrl.robots.grid_yaw)
+
+    def potential(self, obs: Any) -> NDArray[np.float64]:
+        """``U`` of each action, ``(N, 3)`` (columns forward, right, left)."""
+        s = zero_range_state(obs, type(self).__name__)
+        heading = wrap_angle(s[:, 2:3] - self._dyaw)
+        grad = gradient_from_attitude(s[:, 0:1], s[:, 1:2])
+        return heading**2 + self.config.alpha * grad * np.cos(4.0 * heading)
+
+    def act(self, obs: Any, info: Any = None) -> NDArray[np.int64]:
+        return np.argmin(self.potential(obs), axis=1).astype(np.int64)

@@ -1,0 +1,72 @@
+"""Planners by name, for the command line and policy specs: ``"ego-graph:5"``, ``"a-star"``.
+
+A spec is ``NAME`` or ``NAME:ARG``; the one argument a planner takes is named in its entry.
+Each entry also names the sensing input the planner is the counterpart of (seed 000's pairing).
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from typing import Any
+
+
+@dataclass(frozen=True)
+class PlannerEntry:
+    target: str
+    """``module:Class`` of the planner."""
+    sensing: str
+    """The sensing input it corresponds to (its default when a spec does not name one)."""
+    arg: str | None = None
+    """Config field set by ``NAME:ARG`` (converted to int), if any."""
+    default_arg: int | None = None
+    sensing_by_arg: tuple[tuple[int, str], ...] = ()
+    """Sensing counterparts that depend on the argument (ego-graph depth 1: immediate range)."""
+
+
+PLANNERS: dict[str, PlannerEntry] = {
+    "bearing-only": PlannerEntry("navrl.planners.bearing:BearingOnly", "zero"),
+    "random": PlannerEntry("navrl.planners.bearing:RandomPolicy", "zero"),
+    "potential-field": PlannerEntry("navrl.planners.potential_field:PotentialField", "zero"),
+    "ego-graph": PlannerEntry(
+        "navrl.planners.ego_graph:EgoGraph",
+        "local-ahead",
+        arg="depth",
+        default_arg=5,
+        sensing_by_arg=((1, "immediate"),),
+    ),
+    "greedy": PlannerEntry("navrl.planners.greedy:Greedy", "zero"),
+    "a-star": PlannerEntry("navrl.planners.astar:AStar", "zero"),
+}
+
+
+def parse_spec(spec: str) -> tuple[str, int | None, str | None]:
+    """``NAME[:ARG][@SENSING]`` -> (name, arg, sensing)."""
+    body, _, sensing = spec.partition("@")
+    name, _, arg = body.partition(":")
+    if name not in PLANNERS:
+        raise ValueError(f"unknown planner {name!r} in policy spec {spec!r}; known: {', '.join(PLANNERS)}")
+    entry = PLANNERS[name]
+    if arg and entry.arg is None:
+        raise ValueError(f"planner {name!r} takes no argument; got {spec!r}")
+    if arg and not arg.isdigit():
+        raise ValueError(f"the argument of {name!r} ({entry.arg}) must be a positive integer; got {arg!r}")
+    return name, int(arg) if arg else entry.default_arg, sensing or None
+
+
+def make_planner(spec: str, seed: int = 0) -> tuple[Any, str]:
+    """The planner a spec names and the sensing to run it with."""
+    name, arg, sensing = parse_spec(spec)
+    entry = PLANNERS[name]
+    module, _, cls_name = entry.target.partition(":")
+    cls = getattr(importlib.import_module(module), cls_name)
+    if name == "random":
+        planner = cls(seed=seed)
+    elif entry.arg is not None:
+        config_cls = getattr(importlib.import_module(module), f"{cls_name}Config")
+        planner = cls(config_cls(**{entry.arg: arg}))
+    else:
+        planner = cls()
+    if entry.arg is not None:
+        planner.name = f"{name}:{arg}"
+    return planner, sensing or dict(entry.sensing_by_arg).get(arg, entry.sensing)  # type: ignore[arg-type]
