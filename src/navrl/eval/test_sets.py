@@ -41,6 +41,8 @@ class TestCase:
     goal: tuple[float, float]
     """Goal x [m], y [m]."""
 
+    __test__ = False  # not a pytest class
+
 
 @dataclass(frozen=True)
 class TestSet:
