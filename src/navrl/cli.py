@@ -1,8 +1,10 @@
 """The ``navrl`` command line: ``navrl demo | envs | terrain``.
 
-- ``navrl demo``: the main job on its embedded defaults. Until trained agents exist it runs the
-  scripted policies (bearing-only and random) on ``navrl/RoughTerrain-v0`` and prints their table;
-  results, episode records and pictures go to ``--out``.
+- ``navrl demo``: the main job on its embedded defaults. Until trained agents exist it evaluates
+  every baseline on the ``rough-terrain-100`` test set at the sensing range it corresponds to,
+  prints seed 000's table and writes the report (records, tables, plots) to ``--out``.
+- ``navrl eval``: policies on a test set, both seeds' tables, a report folder.
+- ``navrl testset generate|show NAME``: regenerate or describe a shipped test set.
 - ``navrl envs``: the table of registered environments.
 - ``navrl terrain``: generate a terrain, print its statistics and save its heatmap.
 """
@@ -12,7 +14,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -20,7 +21,6 @@ from typing import Any
 import numpy as np
 
 import navrl
-from navrl.core.io import atomic_write_json, atomic_write_text
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -77,62 +77,63 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
 
+DEMO_POLICIES = ("potential-field", "ego-graph:1", "ego-graph:5", "greedy", "a-star", "bearing-only", "random")
+"""The main job until trained agents exist: every baseline at the sensing range it corresponds to."""
+
+
 def _demo(args: argparse.Namespace) -> int:
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
-    from rich.table import Table
-
-    from navrl.eval.runner import Policy, run_episodes, summarize
-    from navrl.planners import BearingOnly, RandomPolicy
-
-    console = Console()
-    if not console.is_terminal:  # CI logs and pipes: wide enough for the table
-        console = Console(width=120)
-    env_id, sensing = "navrl/RoughTerrain-v0", "zero"
-    policies: list[Policy] = [BearingOnly(), RandomPolicy(seed=args.seed)]
     out: Path = args.out
-    results: dict[str, Any] = {"env": env_id, "sensing": sensing, "seed": args.seed, "policies": {}}
-    episodes_path = out / "episodes.jsonl"
-    lines: list[str] = []
-    with Progress(
-        TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=console
-    ) as progress:
-        for policy in policies:
-            env = navrl.make_vec(env_id, num_envs=min(args.num_envs, args.episodes), sensing=sensing)
-            total = env.num_envs * -(-args.episodes // env.num_envs)  # every row runs the same number
-            task = progress.add_task(f"{policy.name:>13s}", total=total)
-            t0 = time.perf_counter()
-            records = run_episodes(
-                env, policy, args.episodes, seed=args.seed, on_episode=partial(_advance, progress, task)
-            )
-            wall = time.perf_counter() - t0
-            summary = summarize(records)
-            summary["wall_time_s"] = wall
-            summary["env_steps_per_s"] = sum(r.steps for r in records) / wall
-            results["policies"][policy.name] = summary
-            lines += [json.dumps({"policy": policy.name, **r.as_dict()}) for r in records]
-
-    table = Table(title=f"{env_id} (sensing={sensing}), {args.episodes} episodes per policy, seed {args.seed}")
-    columns = ("policy", "success %", "tip-over %", "off map %", "timeout %", "steps", "travelled (m)", "ms / decision")
-    for col in columns:
-        table.add_column(col, justify="right")
-    for name, s in results["policies"].items():
-        table.add_row(
-            name,
-            f"{s['success_pct']:.1f}",
-            f"{s['tip_over_pct']:.1f}",
-            f"{s['off_map_pct']:.1f}",
-            f"{s['timeout_pct']:.1f}",
-            f"{s['mean_steps']:.0f}",
-            f"{s['mean_travelled_distance_m']:.1f}",
-            f"{1e3 * s['mean_decision_time_s']:.4f}",
-        )
-    console.print(table)
-    atomic_write_text(episodes_path, "\n".join(lines) + "\n")
-    atomic_write_json(out / "results.json", results)
-    _save_pictures(out, env_id, sensing, args.seed)
-    console.print(f"results, episode records and pictures in {out}/")
+    _run_evaluations(list(DEMO_POLICIES), args.test_set, None, 4, out, "navrl demo", full_tables=False)
+    _save_pictures(out, "navrl/RoughTerrain-v0", "zero", args.seed)
+    print(f"report (tables, episode records, plots) in {out}/")
     return 0
+
+
+def _eval(args: argparse.Namespace, argv: list[str] | None) -> int:
+    out = args.out or Path("runs") / f"eval-{Path(args.test_set).stem}"
+    command = "navrl " + " ".join(argv if argv is not None else sys.argv[1:])
+    _run_evaluations(args.policy, args.test_set, args.sensing, args.trajectories, out, command, env_id=args.env)
+    print(f"report in {out}/")
+    return 0
+
+
+def _run_evaluations(
+    specs: list[str],
+    test_set_name: str,
+    sensing: str | None,
+    trajectories: int,
+    out: Path,
+    command: str,
+    *,
+    env_id: str | None = None,
+    full_tables: bool = True,
+) -> None:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from navrl.eval.evaluate import evaluate
+    from navrl.eval.report import print_tables, write_report
+    from navrl.eval.test_sets import load_test_set
+    from navrl.planners.registry import make_planner
+
+    test_set = load_test_set(test_set_name)
+    planners = [make_planner(spec) for spec in specs]  # fail on a bad spec before any work
+    evaluations = []
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as bar:
+        for (policy, own_sensing), spec in zip(planners, specs, strict=True):
+            run_sensing = sensing if sensing and "@" not in spec else own_sensing
+            task = bar.add_task(f"{policy.name:>16s} ({run_sensing})", total=len(test_set.cases))
+            evaluations.append(
+                evaluate(
+                    policy,
+                    test_set,
+                    sensing=run_sensing,
+                    env_id=env_id,
+                    trajectories=trajectories,
+                    on_case=partial(_advance, bar, task),
+                )
+            )
+    print_tables(evaluations, test_set.name, seed003=full_tables)
+    write_report(out, evaluations, test_set=test_set, command=command, terrain_of=_terrain_lookup(test_set))
 
 
 def _advance(progress: Any, task: Any, _record: Any) -> None:
@@ -168,39 +169,6 @@ def _png(frame: np.ndarray) -> bytes:
     buffer = io.BytesIO()
     imsave(buffer, frame, format="png")
     return buffer.getvalue()
-
-
-def _eval(args: argparse.Namespace, argv: list[str] | None) -> int:
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-    from navrl.eval.evaluate import evaluate
-    from navrl.eval.report import print_tables, write_report
-    from navrl.eval.test_sets import load_test_set
-    from navrl.planners.registry import make_planner
-
-    test_set = load_test_set(args.test_set)
-    planners = [make_planner(spec) for spec in args.policy]  # fail on a bad spec before any work
-    evaluations = []
-    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as bar:
-        for (policy, sensing), spec in zip(planners, args.policy, strict=True):
-            sensing = args.sensing if args.sensing and "@" not in spec else sensing
-            task = bar.add_task(f"{policy.name:>16s} ({sensing})", total=len(test_set.cases))
-            evaluations.append(
-                evaluate(
-                    policy,
-                    test_set,
-                    sensing=sensing,
-                    env_id=args.env,
-                    trajectories=args.trajectories,
-                    on_case=partial(_advance, bar, task),
-                )
-            )
-    print_tables(evaluations, test_set.name)
-    out = args.out or Path("runs") / f"eval-{test_set.name}"
-    command = "navrl " + " ".join(argv if argv is not None else sys.argv[1:])
-    write_report(out, evaluations, test_set=test_set, command=command, terrain_of=_terrain_lookup(test_set))
-    print(f"report in {out}/")
-    return 0
 
 
 def _terrain_lookup(test_set: Any) -> Any:

@@ -97,7 +97,7 @@ SEED000_HEADERS = {"approach": "Approach", "success_pct": "Success (%)", "avg_pl
 SEED003_HEADERS = {k: k for k in ("method", "metric", "mean", "std", "min", "median", "max")}
 
 
-def print_tables(evaluations: Sequence[Evaluation], title: str) -> None:
+def print_tables(evaluations: Sequence[Evaluation], title: str, *, seed003: bool = True) -> None:
     from rich.console import Console
     from rich.table import Table
 
@@ -110,6 +110,10 @@ def print_tables(evaluations: Sequence[Evaluation], title: str) -> None:
     for r in seed000_table(evaluations):
         t1.add_row(*(_fmt(r[k]) for k in SEED000_HEADERS))
     console.print(t1)
+    if any(ev.privileged for ev in evaluations):
+        console.print("(full map): the method sees the whole terrain map; every other method only senses locally.")
+    if not seed003:
+        return
     t2 = Table(title=f"{title}: per metric (seed 003, Tables I-II)")
     for h in SEED003_HEADERS.values():
         t2.add_column(h, justify="right")

@@ -41,9 +41,10 @@ class EgoGraphConfig:
     depth: int = 5
     """Actions per candidate path [-], integer in [1, 8]; 1 = immediate-range, 5 = local-range
     counterpart (seed 000). The graph has 3^depth paths."""
-    alpha: float = 1.0
-    """Weight alpha of the terrain term [rad per unit gradient (m/m)], >= 0: a node on a
-    gradient of 1 (45 deg) costs as much as one radian of heading error."""
+    alpha: float = 3.0
+    """Weight alpha of the terrain term [rad per unit gradient (m/m)], >= 0: with 3 a node on a
+    gradient of 1 (45 deg) costs as much as 3 rad of heading error. Chosen by a sweep on training
+    episodes (see :class:`EgoGraph`)."""
     gradient: str = "footprint"
     """How |grad T| at a node is measured: "footprint", the gradient of the plane through the four
     wheel contacts, sqrt(tan^2 roll + tan^2 pitch), from the same kernel call as the safety check;
@@ -103,11 +104,27 @@ class EgoGraph:
 
     It executes the first action of the cheapest safe path (ties: lowest leaf index, i.e.
     forward first). **Fallback** when no path is safe all the way: among the paths with the
-    longest safe prefix, the cheapest (so a safe first step is taken whenever one exists); when
+    longest safe prefix, the cheapest by its whole cost (so a safe first step is taken whenever one exists); when
     even every first node is unsafe, the action whose first node is least tilted.
 
-    The terminal term (``goal_weight``) is not in the seed's formula and stays 0: measured on
-    training episodes it did not improve success (see the ego-graph benchmark).
+    **Defaults** from sweeps on training episodes (``navrl.make_vec("navrl/RoughTerrain-v0",
+    num_envs=200, sensing="zero")``, 200 episodes, ``seed=12345``; the test seed 0 was not used),
+    success [%] (the rest tip-overs, plus timeouts where alpha is large):
+
+    =====================  ====  ====  ====  ====  ====  ====  ====  ====  ====
+    alpha                  0     0.3   1     2     3     4     5     10    20
+    depth 5, footprint     84.5  85.5  89.0  95.5  97.0  97.0  97.0  90.5  71.0
+    depth 5, point         --    --    89.0  95.0  96.0  97.5  96.0  89.0  74.0
+    depth 1, footprint     70.5  72.0  72.0  --    78.0  --    79.5  77.5  69.5
+    depth 1, point         --    --    72.0  --    78.5  --    81.0  84.5  91.5
+    =====================  ====  ====  ====  ====  ====  ====  ====  ====  ====
+
+    (depth 1, point: alpha 30: 87.0, 40: 89.0, 60: 88.0.) Hence alpha = 3 with the footprint
+    gradient (one kernel call); at depth 1 ``gradient="point", alpha=20`` is the stronger
+    immediate-range baseline. Large alpha makes the vehicle dither around steep ground until the
+    time limit. The terminal term ``goal_weight`` is not in the seed's formula and stays 0: it
+    did not help (depth 5, alpha 3: 97.0 / 97.0 / 96.5 at goal_weight 0.1 / 0.5 / 2; depth 1,
+    point, alpha 20: 90.0 / 90.5 at 0.1 / 0.5, against 91.5 without).
     """
 
     name = "ego-graph"
@@ -204,8 +221,7 @@ def _check_info(info: Any, who: str) -> None:
     pose, goal, world = np.shape(info["pose"]), np.shape(info["goal"]), np.shape(info["world"])
     if len(pose) != 2 or pose[1] != 3 or goal != (pose[0], 2) or world != (pose[0],):
         raise ValueError(
-            f"{who}.act needs info['pose'] (N, 3), info['goal'] (N, 2), info['world'] (N,); "
-            f"got {pose}, {goal}, {world}"
+            f"{who}.act needs info['pose'] (N, 3), info['goal'] (N, 2), info['world'] (N,); got {pose}, {goal}, {world}"
         )
     heights = info["heights"]
     if not (isinstance(heights, np.ndarray) and heights.ndim == 3 and heights.dtype == np.float32):

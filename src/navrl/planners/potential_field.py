@@ -57,7 +57,7 @@ def gradient_from_attitude(roll: NDArray[np.float64], pitch: NDArray[np.float64]
 class PotentialFieldConfig:
     """Weights of seed 000's potential field (Baseline-1)."""
 
-    alpha: float = 0.3
+    alpha: float = 0.1
     """Weight alpha of the terrain term [rad^2 per unit gradient (m/m)], >= 0; 0 is bearing-only.
     Default chosen by a sweep on training episodes (see :class:`PotentialField`)."""
     turn_step_deg: float = 15.0
@@ -96,11 +96,19 @@ class PotentialField:
     With ``alpha = 0`` it is bearing-only driving with a threshold of half a turn step
     (:class:`~navrl.planners.bearing.BearingOnly`).
 
-    **Default alpha** (0.3) from a sweep on training episodes (``navrl.make_vec(
-    "navrl/RoughTerrain-v0", num_envs=200, sensing="zero")``, ``run_episodes(..., 200,
-    seed=12345)``), success [%]: alpha 0: 53.0, 0.05: 53.0, 0.1: 53.5, 0.2: 54.5, 0.3: 56.0,
-    0.5: 54.0, 1: 47.5, 2: 39.0, 5: 22.5. The terrain term helps little: the gradient at the
-    vehicle says nothing about where the ground gets steeper.
+    **Default alpha** (0.1) from a sweep on training episodes (``navrl.make_vec(
+    "navrl/RoughTerrain-v0", num_envs=200, sensing="zero")``, ``run_episodes(..., seed=12345)``;
+    the test seed 0 was not used), success [%]:
+
+    ===========  ====  ====  ====  ====  ====  ====  ====  ====  ====  ====
+    alpha        0     0.05  0.1   0.2   0.3   0.5   0.75  1     2     5
+    200 ep.      57.5  57.5  64.0  65.0  63.0  61.0  56.5  51.0  49.0  49.0
+    1000 ep.     60.1  --    62.0  61.1  59.7  --    --    --    --    --
+    ===========  ====  ====  ====  ====  ====  ====  ====  ====  ====  ====
+
+    (1000 episodes also: 0.15: 60.1, 0.25: 59.2, 0.4: 59.4.) A small alpha helps by a few
+    points at most (about the sampling noise, ~1.5 points at 1000 episodes); from alpha ~0.75 on
+    it hurts. The gradient under the wheels says nothing about where the ground ahead gets steeper.
     """
 
     name = "potential-field"

@@ -1,0 +1,220 @@
+"""Rule-based greedy controller (seed 003, section III-B), adapted to the discrete grid-yaw vehicle.
+
+Seed 003's Moose robot turns in place while its heading is more than 1 deg off the goal and
+otherwise drives forward; when pitch or roll passes an inclination threshold it "induces rotation
+in the direction opposite to the tilt" (recovery manoeuvre); when successive GPS positions show
+little displacement over a window it performs a "rotational escape routine" (stuck detection).
+:class:`Greedy` implements the three rules for the three actions of seed 000's vehicle.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from navrl.core.config import build, check_choice, check_range
+from navrl.planners.potential_field import zero_range_state
+from navrl.robots.grid_yaw import FORWARD, LEFT, RIGHT
+
+RECOVERY_RULES = ("away_from_uphill", "level")
+
+
+def _check_int(field: str, value: Any, low: int, high: int) -> None:
+    if not isinstance(value, int | np.integer) or isinstance(value, bool):
+        raise ValueError(f"{field} must be an integer in [{low}, {high}]; got {value!r}")
+    check_range(field, int(value), low, high)
+
+
+@dataclass(frozen=True)
+class GreedyConfig:
+    """Thresholds of seed 003's greedy controller, for the 15 deg turn steps of the grid-yaw vehicle."""
+
+    heading_threshold_deg: float = 7.5
+    """Turn while |angle to goal| exceeds this [deg], in [0, 180); seed 003: 1 deg for a robot that
+    turns continuously. Half the vehicle's turn step is the smallest value that does not oscillate:
+    with 15 deg steps the heading can only land within +-7.5 deg of the goal direction, so a
+    smaller threshold turns left and right forever (e.g. 5 deg off -> turn -> 10 deg off -> ...)."""
+    inclination_threshold_deg: float = 50.0
+    """Recovery manoeuvre when |roll| or |pitch| exceeds this [deg], in (0, 90] (the env tips over
+    at 60 deg); chosen by a sweep on training episodes (see :class:`Greedy`)."""
+    stuck_window: int = 24
+    """Stuck detection compares the position with the one this many steps earlier [steps], in
+    [1, 1000]; 24 turns of 15 deg are a full circle, so circling on the spot is caught too."""
+    stuck_distance_m: float = 0.5
+    """Stuck when the position moved less than this over ``stuck_window`` steps [m], >= 0
+    (driving straight covers 0.2 m per step; alternating left and right turns about nothing)."""
+    escape_turn_steps: int = 6
+    """Turn actions of the rotational escape [steps], in [0, 100] (6 x 15 deg = 90 deg)."""
+    escape_forward_steps: int = 10
+    """Forward actions after the escape turn [steps], in [0, 1000]; recovery still overrides them."""
+    recovery: str = "away_from_uphill"
+    """Which way the recovery manoeuvre turns (see :class:`Greedy`): "away_from_uphill" (seed 003:
+    opposite to the tilt) or "level" (the turn that tilts the footprint less on the local plane)."""
+    turn_step_deg: float = 15.0
+    """Yaw change of one turn action [deg], in (0, 180]; must match the vehicle's
+    ``GridYawVehicleConfig.turn_step_deg`` (used by ``recovery="level"``)."""
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        check_range(f"{name}.heading_threshold_deg", self.heading_threshold_deg, 0.0, 180.0, high_open=True)
+        check_range(f"{name}.inclination_threshold_deg", self.inclination_threshold_deg, 0.0, 90.0, low_open=True)
+        _check_int(f"{name}.stuck_window", self.stuck_window, 1, 1000)
+        check_range(f"{name}.stuck_distance_m", self.stuck_distance_m, 0.0, 1000.0)
+        _check_int(f"{name}.escape_turn_steps", self.escape_turn_steps, 0, 100)
+        _check_int(f"{name}.escape_forward_steps", self.escape_forward_steps, 0, 1000)
+        check_choice(f"{name}.recovery", self.recovery, RECOVERY_RULES)
+        check_range(f"{name}.turn_step_deg", self.turn_step_deg, 0.0, 180.0, low_open=True)
+
+
+class Greedy:
+    """Seed 003's greedy controller (III-B) with recovery and stuck escape, batched over robots.
+
+    **Knows** what seed 003's robot gets from its IMU and GPS: roll, pitch [rad, within
+    (-pi/2, pi/2)] and the angle from the heading to the goal [rad, in [-pi, pi)] — observation
+    columns 0, 1, 2 of a ``Box`` ``(N, >=3)`` or of a ``Dict``'s ``"state"`` — and its position
+    (x, y) [m], columns 0 and 1 of ``info["pose"]`` (the GPS; the yaw column is not read).
+    ``info["new_episode"]`` (N,) tells it which rows began a new episode, so their memory is
+    cleared. Nothing else (no terrain, no goal position: the angle to it comes from the
+    observation, which is what seed 003 derives from GPS and IMU yaw).
+
+    **Rules**, per robot and step, the first that applies wins:
+
+    1. *Escape turn* (seed 003, "rotational escape routine"): while an escape is running, turn
+       ``escape_turn_steps`` times in its direction.
+    2. *Recovery* (seed 003, "rotation in the direction opposite to the tilt"): when |roll| or
+       |pitch| > ``inclination_threshold_deg``, turn away from the uphill side. The terrain
+       gradient in the body frame is ``(-tan pitch, tan roll)`` (forward, left), so the rule is:
+       turn right when the ground rises to the left (roll > 0), left when it rises to the right
+       (roll < 0), toward the goal's side when roll is exactly 0. (Turning away from the uphill
+       side and toward the downhill side are the same rule.) ``recovery="level"`` instead takes
+       the turn after which the footprint tilts less on the local plane.
+    3. *Escape drive*: ``escape_forward_steps`` forward steps after the escape turn (the
+       recovery rule still overrides them: stability first, as in seed 003).
+    4. *Heading control* (seed 003): turn toward the goal while |angle to goal| >
+       ``heading_threshold_deg``, else forward.
+
+    *Stuck detection* (seed 003, "recovery behaviour"): when the GPS position is less than
+    ``stuck_distance_m`` from where it was ``stuck_window`` steps earlier (and no escape is
+    running), an escape starts, in the recovery rule's direction (left on level ground, where the
+    gradient is below 1e-6); the position history starts afresh when the escape is over.
+
+    State: per-row arrays (position history, escape counters), sized on the first call; a call
+    with another number of rows starts them afresh, as does :meth:`reset`. Rows are independent:
+    acting on N rows gives what N single-row controllers would.
+
+    **Defaults** from sweeps on training episodes (``navrl.make_vec("navrl/RoughTerrain-v0",
+    num_envs=200, sensing="zero")``, ``run_episodes(..., seed=12345)``), success [%]:
+
+    - inclination threshold (200 episodes): 10 deg: 9.5, 20: 19.0, 30: 38.5, 40: 51.5, 45: 56.0,
+      50: 59.5, 55: 56.5, 60: 57.5 (60 never fires before the tip-over: bearing-only, 57.5). Low
+      thresholds fire on much of this terrain (median slope ~29 deg) and make the vehicle circle
+      on slopes until the time limit.
+    - 1000 episodes: away_from_uphill 45: 60.1, 50: 61.4, 55: 60.7; level 45: 57.7, 50: 61.4,
+      55: 63.4; bearing-only 60.1.
+    - stuck detection barely matters at 50 deg (window / distance 10 / 0.5 m: 59.5, 24 / 0.5:
+      59.5, 24 / 1.0: 59.5, 40 / 1.5: 59.5; none (window 1000): 59.5), but it ends the circling
+      that lower thresholds cause (at 30 deg: 34 % timeouts without it, 35 % with a 10-step window,
+      25.5 % with 24, which catches a full circle).
+
+    With zero-range sensing the tilt warns too late on these steep hills: the controller is no
+    better than bearing-only beyond the sampling noise (~1.5 points at 1000 episodes).
+    """
+
+    name = "greedy"
+
+    def __init__(self, config: GreedyConfig | dict[str, Any] | None = None) -> None:
+        self.config = build(GreedyConfig, config)
+        c = self.config
+        self._heading = math.radians(c.heading_threshold_deg)
+        self._incline = math.radians(c.inclination_threshold_deg)
+        self._slots = int(c.stuck_window) + 1
+        self._turn = math.radians(c.turn_step_deg)
+        self._n = -1
+        self.reset()
+
+    def reset(self, n: int = 0) -> None:
+        """Forget every row's memory (and size it for ``n`` rows)."""
+        self._n = n
+        self._history = np.zeros((n, self._slots, 2))
+        self._count = np.zeros(n, np.int64)
+        """Positions recorded since the episode start or the end of the last escape."""
+        self._escape_turns = np.zeros(n, np.int64)
+        self._escape_forward = np.zeros(n, np.int64)
+        self._escape_action = np.full(n, LEFT, np.int64)
+        self.escapes = np.zeros(n, np.int64)
+        """Escapes started per row since its episode began (diagnostics)."""
+
+    def act(self, obs: Any, info: Any = None) -> NDArray[np.int64]:
+        s = zero_range_state(obs, type(self).__name__)
+        n = len(s)
+        xy, new = _gps(info, n)
+        c = self.config
+        if n != self._n:
+            self.reset(n)
+        if new.any():
+            self._count[new] = 0
+            self._escape_turns[new] = 0
+            self._escape_forward[new] = 0
+            self.escapes[new] = 0
+        roll, pitch, bearing = s[:, 0], s[:, 1], s[:, 2]
+        rows = np.arange(n)
+
+        # stuck detection on the GPS track (seed 003)
+        self._history[rows, self._count % self._slots] = xy
+        self._count += 1
+        escaping = (self._escape_turns > 0) | (self._escape_forward > 0)
+        old = self._history[rows, self._count % self._slots]  # the position stuck_window steps ago
+        moved = np.hypot(xy[:, 0] - old[:, 0], xy[:, 1] - old[:, 1])
+        stuck = (self._count >= self._slots) & (moved < c.stuck_distance_m) & ~escaping
+        away = self._recovery_turn(roll, pitch, bearing)
+        if stuck.any():
+            self._escape_turns[stuck] = c.escape_turn_steps
+            self._escape_forward[stuck] = c.escape_forward_steps
+            level = np.hypot(np.tan(roll[stuck]), np.tan(pitch[stuck])) < 1e-6
+            self._escape_action[stuck] = np.where(level, LEFT, away[stuck])
+            self.escapes[stuck] += 1
+
+        heading = np.where(bearing > self._heading, LEFT, np.where(bearing < -self._heading, RIGHT, FORWARD))
+        tilted = (np.abs(roll) > self._incline) | (np.abs(pitch) > self._incline)
+        turning = self._escape_turns > 0
+        driving = ~turning & (self._escape_forward > 0)
+        action = np.where(driving & ~tilted, FORWARD, heading)
+        action = np.where(tilted, away, action)
+        action = np.where(turning, self._escape_action, action)
+        self._escape_turns -= turning
+        self._escape_forward -= driving
+        self._count[turning | driving] = 0  # the stuck window starts when the escape is over
+        return action.astype(np.int64)
+
+    def _recovery_turn(
+        self, roll: NDArray[np.float64], pitch: NDArray[np.float64], bearing: NDArray[np.float64]
+    ) -> NDArray[np.int64]:
+        rule = self.config.recovery
+        gf, gl = -np.tan(pitch), np.tan(roll)  # terrain gradient along the body's forward and left axes
+        toward_goal = np.where(bearing < 0, RIGHT, LEFT)
+        if rule == "away_from_uphill":
+            return np.where(roll > 0, RIGHT, np.where(roll < 0, LEFT, toward_goal))
+
+        def tilt(dyaw: float) -> NDArray[np.float64]:  # max(|tan pitch|, |tan roll|) after turning by dyaw
+            c, s = math.cos(dyaw), math.sin(dyaw)
+            return np.maximum(np.abs(gf * c + gl * s), np.abs(gl * c - gf * s))
+
+        left, right = tilt(self._turn), tilt(-self._turn)
+        return np.where(left < right, LEFT, np.where(right < left, RIGHT, toward_goal))
+
+
+def _gps(info: Any, n: int) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    if not isinstance(info, dict) or "pose" not in info or "new_episode" not in info:
+        raise ValueError("Greedy.act needs info with 'pose' and 'new_episode' (RoughTerrainEnv.planner_info())")
+    pose = np.asarray(info["pose"], np.float64)
+    new = np.asarray(info["new_episode"], bool)
+    if pose.ndim != 2 or pose.shape[0] != n or pose.shape[1] < 2 or new.shape != (n,):
+        raise ValueError(
+            f"Greedy.act needs info['pose'] (N, >=2) and info['new_episode'] (N,) for N = {n} observations; "
+            f"got {pose.shape} and {new.shape}"
+        )
+    return pose[:, :2], new
