@@ -105,7 +105,7 @@ def evaluate(
         ended = (terminated | truncated) & active
         if ended.any():
             final = info["final_info"]
-            for i in np.flatnonzero(ended):
+            for i in np.flatnonzero(ended).tolist():
                 steps = int(final["episode_length"][i])
                 travelled = float(final["travelled_distance_m"][i])
                 record = CaseRecord(

@@ -196,7 +196,7 @@ def _parse(data: Any, path: Path) -> TestSet:
             raise fail(f"case {k} must have an integer world >= 0, a 3-value start and a 2-value goal")
         if not all(np.isfinite(start + goal)):
             raise fail(f"case {k} has a non-finite coordinate")
-        cases.append(TestCase(world=world, start=start, goal=goal))  # type: ignore[arg-type]
+        cases.append(TestCase(world=world, start=start, goal=goal))
     if not cases:
         raise fail("it has no cases")
     return TestSet(

@@ -1,5 +1,6 @@
 """Planners: classical baselines behind one interface, ``act(obs, info) -> actions`` (batched)."""
 
+from navrl.planners.astar import AStar, AStarConfig
 from navrl.planners.bearing import BearingOnly, RandomPolicy
 from navrl.planners.ego_graph import EgoGraph, EgoGraphConfig
 from navrl.planners.greedy import Greedy, GreedyConfig
@@ -8,6 +9,8 @@ from navrl.planners.registry import PLANNERS, make_planner, parse_spec
 
 __all__ = [
     "PLANNERS",
+    "AStar",
+    "AStarConfig",
     "BearingOnly",
     "EgoGraph",
     "EgoGraphConfig",

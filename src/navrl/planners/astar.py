@@ -32,7 +32,7 @@ from navrl.core.config import check_range
 from navrl.robots.grid_yaw import FORWARD, LEFT, RIGHT, wrap_angle
 
 _SQRT2 = math.sqrt(2.0)
-_CACHE_WORLDS = 16  # cost grids kept (LRU); 16 MB each for the default 2001 x 2001 map
+_CACHE_WORLDS = 16  # worlds' cost grids kept (LRU): 8 MB each (2001 x 2001 map, stride 2), 32 MB at stride 1
 _FINGERPRINT_STEP = 97  # heightmap probe spacing [cells] that tells worlds with equal ids apart
 
 
@@ -44,10 +44,12 @@ class AStarConfig:
     """beta [-]: a cell's cost factor is ``1 + beta * |grad T|`` (|grad T| = tan(slope)), in [0, 1000]."""
     max_slope_deg: float = 35.0
     """Cells steeper than this are impassable [deg], in (0, 90]. The vehicle tips over at 60 deg of
-    roll or pitch; its tilt is the slope averaged over its 0.5 m x 0.4 m footprint, while this is
-    the 0.1 m-cell slope, and the vehicle strays up to ``replan_distance_m`` from the path and
-    cuts corners by up to ``lookahead_m``. 35 deg keeps that margin; steeper limits tip more
-    vehicles over, flatter ones leave too little passable ground (see benchmarks/astar_planning.py)."""
+    roll or pitch. Its tilt is the ground's slope over its 0.5 m x 0.4 m footprint, not that of the
+    one 0.1 m cell under its centre, and it strays up to ``replan_distance_m`` from the path and
+    cuts corners by up to ``lookahead_m``: 25 deg of margin covers steeper ground next to the path.
+    On RoughTerrain-v0 limits from 30 to 55 deg gave the same success (98.8 to 99.6 %, 512
+    episodes); nearly all tip-overs happen on paths that must cross impassable cells because no
+    safe route exists. Flatter limits make that case more common (30 deg: twice the re-plans)."""
     impassable_cost: float = 1.0e6
     """Cost factor of an impassable cell [-], in [1, 1e12]: finite, so the planner still returns
     a path (the least bad one) when no safe route exists."""
@@ -55,9 +57,11 @@ class AStarConfig:
     """lambda [-]: ``h = lambda * Euclidean distance``, in [0, 100]; 1 is admissible (every step costs
     at least its length), so the path is optimal; > 1 expands fewer cells for a path at most
     lambda times the optimum."""
-    grid_stride: int = 1
-    """Plan on every k-th grid point [cells], in [1, 16]; k > 1 searches a k^2 times smaller grid
-    whose cost factors are those of the points kept."""
+    grid_stride: int = 2
+    """Plan on every k-th grid point [cells], in [1, 16]: a k^2 times smaller grid whose cost
+    factors are those of the points kept. 2 (0.2 m, one forward step) on RoughTerrain-v0: the same
+    success as 1 (99.4 vs 99.2 %, 512 episodes; 97.5 vs 96.9 % with 0.4 to 1 m boulders) with
+    a third to a quarter of the planning time and a quarter of the memory (see benchmarks/astar_planning.py)."""
     lookahead_m: float = 1.0
     """Pure pursuit: the vehicle steers to the path point this far ahead along the path [m],
     in (0, 100]. It must exceed the turning circle (15 deg and 0.1 m per turn: ~0.4 m radius)."""
@@ -129,71 +133,78 @@ class AStarWorkspace:
         return self.run
 
 
-@nb.njit(cache=True, inline="always")
-def _before(i: int, j: int, heap_f: NDArray[np.float64], heap_g: NDArray[np.float64]) -> bool:
-    """Heap order: smaller f first; on equal f the deeper node (larger g), which reaches the goal sooner."""
-    return heap_f[i] < heap_f[j] or (heap_f[i] == heap_f[j] and heap_g[i] > heap_g[j])
-
-
-@nb.njit(cache=True, inline="always")
-def _swap(
-    i: int,
-    j: int,
-    heap_node: NDArray[np.int32],
-    heap_f: NDArray[np.float64],
-    heap_g: NDArray[np.float64],
-    slot: NDArray[np.int32],
-) -> None:
-    ni = heap_node[i]
-    nj = heap_node[j]
-    heap_node[i] = nj
-    heap_node[j] = ni
-    slot[nj] = i
-    slot[ni] = j
-    f = heap_f[i]
-    heap_f[i] = heap_f[j]
-    heap_f[j] = f
-    g = heap_g[i]
-    heap_g[i] = heap_g[j]
-    heap_g[j] = g
-
-
+# The open set is a binary min-heap of nodes on three parallel arrays (node, f, g) plus, per node,
+# its heap position (``slot``), so a node found cheaper moves up in place (decrease-key) and the
+# heap never holds more than one entry per node. Order: smaller f first, on equal f the larger g
+# (the deeper node, nearer the goal: on flat ground this keeps A* from widening over the ties).
+# Sifts move the hole, not the entry, and write the entry once where it lands.
 @nb.njit(cache=True, inline="always")
 def _sift_up(
-    i: int,
+    pos: int,
+    node: int,
+    f: float,
+    g: float,
     heap_node: NDArray[np.int32],
     heap_f: NDArray[np.float64],
     heap_g: NDArray[np.float64],
     slot: NDArray[np.int32],
 ) -> None:
-    while i > 0:
-        up = (i - 1) >> 1
-        if not _before(i, up, heap_f, heap_g):
+    """Place (node, f, g) at the hole ``pos`` or above it."""
+    while pos > 0:
+        up = (pos - 1) >> 1
+        fu = heap_f[up]
+        if fu < f or (fu == f and heap_g[up] >= g):
             break
-        _swap(i, up, heap_node, heap_f, heap_g, slot)
-        i = up
+        moved = heap_node[up]
+        heap_node[pos] = moved
+        heap_f[pos] = fu
+        heap_g[pos] = heap_g[up]
+        slot[moved] = pos
+        pos = up
+    heap_node[pos] = node
+    heap_f[pos] = f
+    heap_g[pos] = g
+    slot[node] = pos
 
 
 @nb.njit(cache=True, inline="always")
 def _sift_down(
-    i: int,
+    pos: int,
     size: int,
+    node: int,
+    f: float,
+    g: float,
     heap_node: NDArray[np.int32],
     heap_f: NDArray[np.float64],
     heap_g: NDArray[np.float64],
     slot: NDArray[np.int32],
 ) -> None:
+    """Place (node, f, g) at the hole ``pos`` or below it, in a heap of ``size`` entries."""
     while True:
-        left = 2 * i + 1
-        if left >= size:
+        child = 2 * pos + 1
+        if child >= size:
             break
-        best = left
-        if left + 1 < size and _before(left + 1, left, heap_f, heap_g):
-            best = left + 1
-        if not _before(best, i, heap_f, heap_g):
+        fc = heap_f[child]
+        gc = heap_g[child]
+        right = child + 1
+        if right < size:
+            fr = heap_f[right]
+            if fr < fc or (fr == fc and heap_g[right] > gc):
+                child = right
+                fc = fr
+                gc = heap_g[right]
+        if f < fc or (f == fc and g >= gc):
             break
-        _swap(i, best, heap_node, heap_f, heap_g, slot)
-        i = best
+        moved = heap_node[child]
+        heap_node[pos] = moved
+        heap_f[pos] = fc
+        heap_g[pos] = gc
+        slot[moved] = pos
+        pos = child
+    heap_node[pos] = node
+    heap_f[pos] = f
+    heap_g[pos] = g
+    slot[node] = pos
 
 
 @nb.njit(cache=True)
@@ -228,24 +239,21 @@ def _search(
     g[start] = 0.0
     parent[start] = -1
     si, sj = start // cols, start % cols
-    heap_node[0] = start
-    heap_g[0] = 0.0
-    heap_f[0] = hw * math.sqrt((si - gi) ** 2 + (sj - gj) ** 2)
-    slot[start] = 0
+    _sift_up(0, start, hw * math.sqrt((si - gi) ** 2 + (sj - gj) ** 2), 0.0, heap_node, heap_f, heap_g, slot)
     size = 1
     closed = 0
     while size > 0:
         node = heap_node[0]
         size -= 1
-        if size > 0:
-            _swap(0, size, heap_node, heap_f, heap_g, slot)
-            _sift_down(0, size, heap_node, heap_f, heap_g, slot)
+        if size > 0:  # the last entry fills the hole at the root
+            last = heap_node[size]
+            _sift_down(0, size, last, heap_f[size], heap_g[size], heap_node, heap_f, heap_g, slot)
         slot[node] = -1
         closed += 1
         if node == goal:
             return g[node], closed
         i, j = node // cols, node % cols
-        c_here = flat[node]
+        c_here = np.float64(flat[node])  # sum in float64: float32 would round each step's cost
         g_here = g[node]
         for k in range(8):
             ni = i + di[k]
@@ -253,7 +261,7 @@ def _search(
             if ni < 0 or ni >= rows or nj < 0 or nj >= cols:
                 continue
             nb_node = ni * cols + nj
-            c_there = flat[nb_node]
+            c_there = np.float64(flat[nb_node])
             if c_there == np.inf:
                 continue
             seen = stamp[nb_node] == run
@@ -265,17 +273,13 @@ def _search(
             g[nb_node] = g_new
             parent[nb_node] = node
             f_new = g_new + hw * math.sqrt((ni - gi) ** 2 + (nj - gj) ** 2)
-            if seen:  # decrease key
+            if seen:  # decrease key: the entry moves up from where it is
                 pos = slot[nb_node]
             else:
                 stamp[nb_node] = run
                 pos = size
-                heap_node[pos] = nb_node
-                slot[nb_node] = pos
                 size += 1
-            heap_f[pos] = f_new
-            heap_g[pos] = g_new
-            _sift_up(pos, heap_node, heap_f, heap_g, slot)
+            _sift_up(pos, nb_node, f_new, g_new, heap_node, heap_f, heap_g, slot)
     return np.inf, closed
 
 
@@ -304,6 +308,7 @@ def astar(
     cell_m: float = 1.0,
     *,
     workspace: AStarWorkspace | None = None,
+    check_cost: bool = True,
 ) -> tuple[NDArray[np.int64], float]:
     """Least-cost 8-connected path on ``cost`` (H, W) from ``start_ij`` to ``goal_ij`` (row, col).
 
@@ -313,7 +318,8 @@ def astar(
     Euclidean cells`` to be admissible at weight 1 (then the path is optimal; at weight w > 1 its
     cost is at most w times the optimum). Returns the path, (K, 2) int64 (row, col) from start to
     goal inclusive, and its cost [m], or an empty (0, 2) path and ``inf`` if the goal is
-    unreachable. ``workspace`` (for this grid shape) avoids allocating the search arrays anew.
+    unreachable. ``workspace`` (for this grid shape) avoids allocating the search arrays anew;
+    ``check_cost=False`` skips the scan for negative or NaN factors (grids from :func:`cost_grid`).
     """
     cost = np.ascontiguousarray(cost, np.float32)
     if cost.ndim != 2 or cost.size == 0:
@@ -322,6 +328,8 @@ def astar(
         raise ValueError(f"astar: cost grid of {cost.size} cells is too large (max 2**31 - 1)")
     check_range("astar: heuristic_weight", heuristic_weight, 0.0)
     check_range("astar: cell_m", cell_m, 0.0, low_open=True)
+    if check_cost and not cost.min() >= 0.0:  # NaN fails too
+        raise ValueError(f"astar: cost factors must be >= 0 (and not NaN); got minimum {cost.min()!r}")
     cols = cost.shape[1]
     s, t = _cell(start_ij, cost.shape, "start_ij"), _cell(goal_ij, cost.shape, "goal_ij")
     if workspace is None:
@@ -356,6 +364,59 @@ def _cell(ij: ArrayLike, shape: tuple[int, int], what: str) -> tuple[int, int]:
     return int(v[0]), int(v[1])
 
 
+@nb.njit(cache=True)
+def _label(passable: NDArray[np.bool_], labels: NDArray[np.int32], queue: NDArray[np.int32]) -> int:
+    """8-connected components of ``passable`` into ``labels`` (-1 elsewhere), breadth first; returns the count."""
+    rows, cols = passable.shape
+    count = 0
+    for seed in range(rows * cols):
+        if labels.flat[seed] != -2:
+            continue
+        labels.flat[seed] = count
+        head, tail = 0, 1
+        queue[0] = seed
+        while head < tail:
+            node = queue[head]
+            head += 1
+            i, j = node // cols, node % cols
+            for ni in range(max(i - 1, 0), min(i + 2, rows)):
+                for nj in range(max(j - 1, 0), min(j + 2, cols)):
+                    other = ni * cols + nj
+                    if labels.flat[other] == -2:
+                        labels.flat[other] = count
+                        queue[tail] = other
+                        tail += 1
+        count += 1
+    return count
+
+
+def passable_components(
+    cost: NDArray[np.float32], impassable_cost: float
+) -> tuple[NDArray[np.int32], NDArray[np.int64]]:
+    """8-connected regions of cells cheaper than ``impassable_cost``: (labels (H, W), cells per label).
+
+    Impassable cells get label -1. Two cells with the same label are joined by a safe route.
+    """
+    passable = np.asarray(cost) < impassable_cost
+    labels = np.where(passable, np.int32(-2), np.int32(-1))
+    count = _label(passable, labels, np.empty(labels.size, np.int32))
+    return labels, np.bincount(labels[labels >= 0], minlength=count).astype(np.int64)
+
+
+@dataclass(frozen=True)
+class _World:
+    """What the planner derives once per world: the strided cost grid and its safe regions."""
+
+    cost: NDArray[np.float32]
+    labels: NDArray[np.int32]
+    sizes: NDArray[np.int64]
+
+    def region_cells(self, ij: NDArray[np.int64]) -> int:
+        """Cells of the safe region around ``ij``; 0 for an impassable cell."""
+        label = self.labels[ij[0], ij[1]]
+        return 0 if label < 0 else int(self.sizes[label])
+
+
 # ---------------------------------------------------------------------------------------- planner
 class AStar:
     """Seed 003's A* baseline: plan a least-cost path on the full terrain map, then follow it.
@@ -382,7 +443,7 @@ class AStar:
         if config is not None and not isinstance(config, AStarConfig):
             raise ValueError(f"AStar config must be an AStarConfig or None; got {config!r}")
         self.config = config or AStarConfig()
-        self._grids: OrderedDict[tuple[int, tuple[int, ...], int], NDArray[np.float32]] = OrderedDict()
+        self._worlds: OrderedDict[tuple[int, tuple[int, ...], int], _World] = OrderedDict()
         self._workspaces: dict[tuple[int, int], AStarWorkspace] = {}
         self._paths: list[NDArray[np.float64] | None] = []
         self._xy = np.zeros((0, 0, 2))  # (N, K_max, 2) waypoints [m], padded with the last one
@@ -422,28 +483,30 @@ class AStar:
         return np.where(error > tol, LEFT, np.where(error < -tol, RIGHT, FORWARD)).astype(np.int64)
 
     # ------------------------------------------------------------------ planning
-    def cost_grid_for(self, info: dict[str, Any], row: int) -> NDArray[np.float32]:
-        """The (strided) cost grid of row ``row``'s world, computed on first use and cached."""
+    def world_for(self, info: dict[str, Any], row: int) -> _World:
+        """Cost grid and safe regions of row ``row``'s world, computed on first use and cached."""
         heights = info["heights"][int(info["world"][row])]
         # world ids repeat across envs with other pool seeds or terrain configs: add a fingerprint
         probe = heights[::_FINGERPRINT_STEP, ::_FINGERPRINT_STEP]
         key = (int(info["world_id"][row]), heights.shape, hash(probe.tobytes()))
-        grid = self._grids.get(key)
-        if grid is None:
+        world = self._worlds.get(key)
+        if world is None:
             k = self.config.grid_stride
-            grid = np.ascontiguousarray(cost_grid(heights, float(info["cell_m"]), self.config)[::k, ::k])
-            self._grids[key] = grid
+            cost = np.ascontiguousarray(cost_grid(heights, float(info["cell_m"]), self.config)[::k, ::k])
+            world = _World(cost, *passable_components(cost, self.config.impassable_cost))
+            self._worlds[key] = world
             self.cost_grids_built += 1
-            while len(self._grids) > _CACHE_WORLDS:
-                self._grids.popitem(last=False)
+            while len(self._worlds) > _CACHE_WORLDS:
+                self._worlds.popitem(last=False)
         else:
-            self._grids.move_to_end(key)
-        return grid
+            self._worlds.move_to_end(key)
+        return world
 
     def _plan(
         self, info: dict[str, Any], row: int, pose: NDArray[np.float64], goal: NDArray[np.float64]
     ) -> NDArray[np.float64]:
-        cost = self.cost_grid_for(info, row)
+        world = self.world_for(info, row)
+        cost = world.cost
         spacing = float(info["cell_m"]) * self.config.grid_stride
         ox, oy = (float(v) for v in info["origin"])
         rows, cols = cost.shape
@@ -456,15 +519,20 @@ class AStar:
         ws = self._workspaces.get(cost.shape)
         if ws is None:
             ws = self._workspaces[cost.shape] = AStarWorkspace(cost.shape)
+        start, end = to_cell(pose[0], pose[1]), to_cell(goal[0], goal[1])
+        # Without a safe route, A* must close every cell it can reach safely before it pays for
+        # an impassable one: from a goal enclosed by steep ground it would flood the whole map
+        # (~3 s at 2001 x 2001). Steps cost the same both ways, so search from the end whose safe
+        # region is smaller and reverse the path: same cost, the flood stays in that region.
+        backward = world.labels[start[0], start[1]] != world.labels[end[0], end[1]] and world.region_cells(
+            end
+        ) < world.region_cells(start)
         t0 = time.perf_counter()
-        path, _ = astar(
-            cost,
-            to_cell(pose[0], pose[1]),
-            to_cell(goal[0], goal[1]),
-            self.config.heuristic_weight,
-            spacing,
-            workspace=ws,
-        )
+        if backward:
+            path, _ = astar(cost, end, start, self.config.heuristic_weight, spacing, workspace=ws, check_cost=False)
+            path = path[::-1]
+        else:
+            path, _ = astar(cost, start, end, self.config.heuristic_weight, spacing, workspace=ws, check_cost=False)
         self.planning_time_s += time.perf_counter() - t0
         self.plans += 1
         self.expanded += ws.expanded
@@ -476,23 +544,29 @@ class AStar:
 
     # ------------------------------------------------------------------ following
     def _layout(self, replanned: NDArray[np.int64]) -> None:
-        """Pack the rows' paths into padded arrays for vectorised following; ``replanned`` start anew."""
+        """Write the ``replanned`` rows' paths into the padded arrays of vectorised following.
+
+        The arrays grow (and every row is rewritten) only when a path is longer than all before.
+        """
         n = len(self._paths)
         lengths = np.array([0 if p is None else len(p) for p in self._paths], np.int64)
         k = int(lengths.max(initial=1))
-        xy = np.zeros((n, k, 2))
-        arc = np.full((n, k), np.inf)
-        for i, p in enumerate(self._paths):
+        if self._arc.shape[0] != n or k > self._arc.shape[1]:
+            self._xy = np.zeros((n, k, 2))
+            self._arc = np.full((n, k), np.inf)
+            self._progress = np.zeros(n, np.int64)
+            replanned = np.arange(n)
+        for i in replanned:
+            p = self._paths[i]
+            self._arc[i] = np.inf
             if p is None:
                 continue
-            xy[i, : len(p)] = p
-            xy[i, len(p) :] = p[-1]
-            arc[i, 0] = 0.0
-            arc[i, 1 : len(p)] = np.cumsum(np.hypot(*np.diff(p, axis=0).T))
-        if len(self._progress) != n:
-            self._progress = np.zeros(n, np.int64)
+            self._xy[i, : len(p)] = p
+            self._xy[i, len(p) :] = p[-1]
+            self._arc[i, 0] = 0.0
+            self._arc[i, 1 : len(p)] = np.cumsum(np.hypot(*np.diff(p, axis=0).T))
         self._progress[replanned] = 0
-        self._xy, self._arc, self._length = xy, arc, lengths
+        self._length = lengths
 
     def _follow(self, pose: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Distance of every vehicle to its path [m] (inf without one) and its pursuit target (N, 2)."""
