@@ -1,4 +1,4 @@
-"""The ``navrl`` command line: ``navrl demo | envs | terrain``.
+"""The ``navrl`` command line: ``navrl demo | eval | testset | envs | terrain``.
 
 - ``navrl demo``: the main job on its embedded defaults. Until trained agents exist it evaluates
   every baseline on the ``rough-terrain-100`` test set at the sensing range it corresponds to,
@@ -28,11 +28,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--version", action="version", version=f"navrl {navrl.__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    demo = sub.add_parser("demo", help="run the main job on its defaults and print the result table")
-    demo.add_argument("--episodes", type=int, default=400, help="episodes per policy (default 400)")
-    demo.add_argument("--num-envs", type=int, default=200, help="robots simulated at once (default 200)")
-    demo.add_argument("--seed", type=int, default=0)
-    demo.add_argument("--out", type=Path, default=Path("runs/demo"), help="folder for results and pictures")
+    demo = sub.add_parser("demo", help="the main job: every baseline on rough-terrain-100, tables and a report")
+    demo.add_argument("--test-set", default="rough-terrain-100", help="shipped name or path of a test-set file")
+    demo.add_argument("--seed", type=int, default=0, help="seed of the example episode picture")
+    demo.add_argument("--out", type=Path, default=Path("runs/demo"), help="folder for the report")
 
     sub.add_parser("envs", help="list the registered environments")
 

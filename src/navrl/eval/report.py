@@ -110,6 +110,9 @@ def print_tables(evaluations: Sequence[Evaluation], title: str, *, seed003: bool
     for r in seed000_table(evaluations):
         t1.add_row(*(_fmt(r[k]) for k in SEED000_HEADERS))
     console.print(t1)
+    console.print(
+        "Planning time: wall clock of one batched act() over all unfinished cases, divided by their number."
+    )
     if any(ev.privileged for ev in evaluations):
         console.print("(full map): the method sees the whole terrain map; every other method only senses locally.")
     if not seed003:
@@ -137,7 +140,11 @@ def write_report(
     t1, t3 = seed000_table(evaluations), seed003_table(evaluations)
     atomic_write_text(out / "summary_seed000.csv", csv_text(t1))
     atomic_write_text(out / "summary_seed003.csv", csv_text(t3))
-    note = f"Test set `{test_set.name}` ({len(test_set.cases)} cases). Regenerate with:\n\n    {command}\n\n"
+    note = (
+        f"Test set `{test_set.name}` ({len(test_set.cases)} cases). Regenerate with:\n\n    {command}\n\n"
+        "Planning time per decision: wall clock of one batched `act()` over all unfinished cases, divided by\n"
+        "their number. Methods marked (full map) see the whole terrain map; the others sense locally.\n\n"
+    )
     atomic_write_text(out / "summary_seed000.md", note + markdown(t1, SEED000_HEADERS))
     atomic_write_text(out / "summary_seed003.md", note + markdown(t3, SEED003_HEADERS))
     atomic_write_json(

@@ -438,6 +438,8 @@ class AStar:
     """
 
     name = "a-star"
+    privileged = True
+    """Sees the whole map: reports mark its results "(full map)"."""
 
     def __init__(self, config: AStarConfig | None = None) -> None:
         if config is not None and not isinstance(config, AStarConfig):
