@@ -113,3 +113,16 @@ def test_cli_eval_and_testset(tmp_path, capsys):
     assert main(["testset", "show", "moose-10x10"]) == 0
     assert "100 cases on worlds [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]" in capsys.readouterr().out
     assert main(["eval", "--test-set", "nope", "--policy", "random"]) == 2
+
+
+def test_cli_demo_writes_a_report(tmp_path):
+    from navrl.eval.test_sets import save_test_set
+
+    path = tmp_path / "small.json"
+    save_test_set(SMALL, path)
+    out = tmp_path / "demo"
+    assert main(["demo", "--test-set", str(path), "--out", str(out)]) == 0
+    rows = json.loads((out / "results.json").read_text())["seed000"]
+    assert [r["approach"] for r in rows][:2] == ["potential-field (zero)", "ego-graph:1 (immediate)"]
+    assert any("(full map)" in r["approach"] for r in rows)
+    assert (out / "episode.png").stat().st_size > 0 and (out / "trajectories.png").stat().st_size > 0
