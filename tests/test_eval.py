@@ -91,7 +91,9 @@ def test_tables_and_report_files(tmp_path):
     assert {"episodes.jsonl", "summary_seed000.md", "summary_seed003.csv", "results.json", "success.png"} <= names
     assert "trajectories.png" in names
     assert len((out / "episodes.jsonl").read_text().splitlines()) == 6
-    assert "| Approach | Success (%) | Avg planning time (s) |" in (out / "summary_seed000.md").read_text()
+    assert (
+        "| Approach | Success (%) | Avg planning time (s) | Tip-over (%) |" in (out / "summary_seed000.md").read_text()
+    )
 
 
 def test_policy_specs():
@@ -126,3 +128,39 @@ def test_cli_demo_writes_a_report(tmp_path):
     assert [r["approach"] for r in rows][:2] == ["potential-field (zero)", "ego-graph:1 (immediate)"]
     assert any("(full map)" in r["approach"] for r in rows)
     assert (out / "episode.png").stat().st_size > 0 and (out / "trajectories.png").stat().st_size > 0
+
+
+def test_a_timeout_in_place_is_reported_as_stuck():
+    class Circle:
+        name = "circle"
+
+        def act(self, obs, info=None):
+            return np.full(len(obs), 2)  # always left: a 0.4 m circle
+
+    flat = TestSet(
+        name="flat",
+        env_id="navrl/RoughTerrain-v0",
+        env_options={"terrain": {"size_m": 40.0, "cell_m": 0.2, "hills": {"density_per_km2": 0.0}}},
+        cases=(TestCase(0, (10.0, 10.0, 0.0), (25.0, 25.0)),),
+    )
+    circling = evaluate(Circle(), flat, sensing="zero", max_episode_steps=300).records[0]
+    assert circling.outcome == "stuck" and circling.steps == 300 and not circling.success
+    assert evaluate(BearingOnly(), flat, sensing="zero").records[0].outcome == "success"  # flat: straight there
+    with pytest.raises(ValueError, match="stuck_window must be >= 1"):
+        evaluate(Circle(), flat, sensing="zero", stuck_window=0)
+
+
+@pytest.mark.parametrize("test_set", ["rough-terrain-100", "moose-10x10"])
+def test_committed_result_tables_regenerate(test_set):
+    """The committed tables are what their command gives (success and outcomes are seeded)."""
+    from pathlib import Path
+
+    committed = json.loads((Path(__file__).parents[1] / "results" / test_set / "results.json").read_text())
+    ts = load_test_set(test_set)
+    for row in committed["seed000"]:
+        spec = row["approach"].split(" (")[0]
+        policy, sensing = make_planner(spec)
+        fresh = seed000_table([evaluate(policy, ts, sensing=sensing)])[0]
+        assert fresh["approach"] == row["approach"]
+        for key in ("success_pct", "tip_over_pct", "off_map_pct", "timeout_pct", "stuck_pct"):
+            assert fresh[key] == row[key], (spec, key)

@@ -5,6 +5,10 @@ case has ended once, and records per case: outcome (success / tip-over / off the
 timeout), planned distance (straight line start to goal), distance travelled, steps, simulated
 time and average speed, and the policy's planning time per decision (wall clock of ``act``,
 divided by the robots it decided for). Finished rows stay where they ended and are ignored.
+
+A timeout is reported as ``stuck`` when the robot stayed within ``stuck_radius_m`` of its final
+position for the last ``stuck_window`` steps (seed 003's stuck detection: "minimal displacement
+over a defined window"); the env itself does not end episodes for it.
 """
 
 from __future__ import annotations
@@ -77,9 +81,13 @@ def evaluate(
     overrides: dict[str, Any] | None = None,
     trajectories: int = 0,
     max_episode_steps: int = 1500,
+    stuck_window: int = 200,
+    stuck_radius_m: float = 1.0,
     on_case: Callable[[CaseRecord], None] | None = None,
 ) -> Evaluation:
     """Run ``policy`` once on every case of ``test_set`` (all cases in one batch)."""
+    if stuck_window < 1 or stuck_radius_m <= 0:
+        raise ValueError(f"stuck_window must be >= 1 and stuck_radius_m > 0; got {stuck_window}, {stuck_radius_m}")
     if env_id is not None and env_id != test_set.env_id:
         raise ValueError(f"test set {test_set.name!r} belongs to {test_set.env_id}, not to {env_id}")
     n = len(test_set.cases)
@@ -94,11 +102,15 @@ def evaluate(
     paths: dict[int, list[NDArray[np.float64]]] = {i: [env.pose[i, :2].copy()] for i in range(min(trajectories, n))}  # type: ignore[attr-defined]
     records: list[CaseRecord | None] = [None] * n
     name = getattr(policy, "name", type(policy).__name__)
+    recent = np.repeat(env.pose[None, :, :2], stuck_window, axis=0)  # type: ignore[attr-defined]
+    t = 0
     while active.any():
         t0 = time.perf_counter()
         actions = policy.act(obs, env.planner_info())
         act_time[active] += (time.perf_counter() - t0) / active.sum()
         obs, _, terminated, truncated, info = env.step(actions)
+        t += 1
+        recent[t % stuck_window] = env.pose[:, :2]  # type: ignore[attr-defined]
         for i in paths:
             if active[i]:
                 paths[i].append(env.pose[i, :2].copy())  # type: ignore[attr-defined]
@@ -108,11 +120,15 @@ def evaluate(
             for i in np.flatnonzero(ended).tolist():
                 steps = int(final["episode_length"][i])
                 travelled = float(final["travelled_distance_m"][i])
+                outcome = str(final["outcome"][i])
+                if outcome == "timeout" and steps >= stuck_window:
+                    spread = np.hypot(*(recent[:, i] - final["final_pose"][i, :2]).T).max()
+                    outcome = "stuck" if spread < stuck_radius_m else outcome
                 record = CaseRecord(
                     method=name,
                     case=int(i),
                     world=test_set.cases[i].world,
-                    outcome=str(final["outcome"][i]),
+                    outcome=outcome,
                     success=bool(final["is_success"][i]),
                     steps=steps,
                     time_s=steps * step_s,

@@ -48,6 +48,10 @@ def seed000_table(evaluations: Sequence[Evaluation]) -> list[dict[str, Any]]:
                 "success_pct": 100.0 * float(np.mean([r.success for r in ev.records])),
                 "avg_planning_time_s": float(np.mean([r.decision_time_s for r in ev.records])),
                 "cases": len(ev.records),
+                **{
+                    f"{o}_pct": 100.0 * float(np.mean([r.outcome == o for r in ev.records]))
+                    for o in ("tip_over", "off_map", "timeout", "stuck")
+                },
             }
         )
     return rows
@@ -93,7 +97,15 @@ def csv_text(rows: list[dict[str, Any]]) -> str:
     return buffer.getvalue()
 
 
-SEED000_HEADERS = {"approach": "Approach", "success_pct": "Success (%)", "avg_planning_time_s": "Avg planning time (s)"}
+SEED000_HEADERS = {
+    "approach": "Approach",
+    "success_pct": "Success (%)",
+    "avg_planning_time_s": "Avg planning time (s)",
+    "tip_over_pct": "Tip-over (%)",
+    "off_map_pct": "Off map (%)",
+    "timeout_pct": "Timeout (%)",
+    "stuck_pct": "Stuck (%)",
+}
 SEED003_HEADERS = {k: k for k in ("method", "metric", "mean", "std", "min", "median", "max")}
 
 
@@ -110,9 +122,7 @@ def print_tables(evaluations: Sequence[Evaluation], title: str, *, seed003: bool
     for r in seed000_table(evaluations):
         t1.add_row(*(_fmt(r[k]) for k in SEED000_HEADERS))
     console.print(t1)
-    console.print(
-        "Planning time: wall clock of one batched act() over all unfinished cases, divided by their number."
-    )
+    console.print("Planning time: wall clock of one batched act() over all unfinished cases, divided by their number.")
     if any(ev.privileged for ev in evaluations):
         console.print("(full map): the method sees the whole terrain map; every other method only senses locally.")
     if not seed003:
