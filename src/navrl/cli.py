@@ -48,6 +48,23 @@ def main(argv: list[str] | None = None) -> int:
     ev.add_argument("--trajectories", type=int, default=4, help="cases whose paths are plotted")
     ev.add_argument("--out", type=Path, default=None, help="run folder (default runs/eval-<test set>)")
 
+    tr = sub.add_parser("train", help="train an agent on the batched env (presets + overrides, checkpoints, resume)")
+    tr.add_argument("--env", default="navrl/RoughTerrain-v0")
+    tr.add_argument("--sensing", default="local-ahead")
+    tr.add_argument("--algo", default="ppo", help="ppo, a2c, dqn, sac, recurrent-ppo, or a registered one")
+    tr.add_argument("--timesteps", type=int, default=None, help="total env steps (default: 1,000,000)")
+    tr.add_argument("--seed", type=int, default=None)
+    tr.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE", help="override, e.g. hyperparams.gamma=0.995"
+    )
+    tr.add_argument("--out", type=Path, required=True, help="run folder")
+    tr.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
+    tr.add_argument("--no-progress", action="store_true")
+
+    pl = sub.add_parser("plot", help="training curves of one or several run folders in one figure")
+    pl.add_argument("runs", type=Path, nargs="+")
+    pl.add_argument("--out", type=Path, default=Path("runs/curves.png"))
+
     ts = sub.add_parser("testset", help="generate or show a shipped test set")
     ts.add_argument("action", choices=["generate", "show"])
     ts.add_argument("name")
@@ -70,6 +87,13 @@ def main(argv: list[str] | None = None) -> int:
             return _eval(args, argv)
         if args.command == "testset":
             return _testset(args)
+        if args.command == "train":
+            return _train(args)
+        if args.command == "plot":
+            from navrl.viz.curves import plot_runs
+
+            print(f"wrote {plot_runs(args.runs, args.out)}")
+            return 0
         return _terrain(args)
     except ValueError as err:  # bad input: a clear message, no stack trace
         print(f"navrl {args.command}: error: {err}", file=sys.stderr)
@@ -183,6 +207,34 @@ def _terrain_lookup(test_set: Any) -> Any:
         return pool.terrain(pool.acquire_world(world, np.zeros(0, np.int64)))
 
     return lookup
+
+
+def _train(args: argparse.Namespace) -> int:
+    import yaml
+
+    from navrl.agents.train import TrainConfig, parse_overrides, resolve_config, train
+
+    if args.resume:
+        saved = args.out / "config.yaml"
+        if not saved.exists():
+            raise ValueError(f"cannot resume: {saved} does not exist")
+        config = TrainConfig(**yaml.safe_load(saved.read_text())["config"])
+    else:
+        overrides = parse_overrides(args.set)
+        for key in ("timesteps", "seed"):
+            if getattr(args, key) is not None:
+                overrides[key] = getattr(args, key)
+        config = resolve_config(args.env, args.algo, args.sensing, overrides)
+    print(yaml.safe_dump({"resolved config": asdict_config(config)}, sort_keys=False), end="")
+    final = train(config, args.out, resume=args.resume, progress=not args.no_progress)
+    print(f"agent: {final}  (evaluate with: navrl eval --policy agent:{final})")
+    return 0
+
+
+def asdict_config(config: Any) -> dict[str, Any]:
+    from dataclasses import asdict
+
+    return asdict(config)
 
 
 def _testset(args: argparse.Namespace) -> int:

@@ -1,6 +1,7 @@
 """Planners by name, for the command line and policy specs: ``"ego-graph:5"``, ``"a-star"``.
 
 A spec is ``NAME`` or ``NAME:ARG``; the one argument a planner takes is named in its entry.
+``agent:PATH`` names a trained agent file instead (see :mod:`navrl.agents.agent_file`).
 Each entry also names the sensing input the planner is the counterpart of (seed 000's pairing).
 """
 
@@ -55,7 +56,15 @@ def parse_spec(spec: str) -> tuple[str, int | None, str | None]:
 
 
 def make_planner(spec: str, seed: int = 0) -> tuple[Any, str]:
-    """The planner a spec names and the sensing to run it with."""
+    """The policy a spec names and the sensing to run it with.
+
+    ``agent:PATH`` loads a trained agent file (it runs with the sensing it was trained on).
+    """
+    if spec.startswith("agent:"):
+        from navrl.agents.agent_file import AgentPolicy
+
+        agent = AgentPolicy(spec.removeprefix("agent:"))
+        return agent, agent.sensing
     name, arg, sensing = parse_spec(spec)
     entry = PLANNERS[name]
     module, _, cls_name = entry.target.partition(":")

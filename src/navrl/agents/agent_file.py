@@ -1,0 +1,110 @@
+"""Saved agents: an SB3 model zip with navrl's metadata inside, and the policy that runs it.
+
+A navrl agent file is the zip ``model.save`` writes plus one member, ``navrl.json``: the env id,
+sensing, observation space, algorithm, timesteps and the navrl version it was trained with.
+It is written atomically (temporary file, then rename). :class:`AgentPolicy` loads one by path
+and acts like every planner (``act(obs, info) -> actions``), so ``navrl eval --policy
+agent:PATH`` measures a trained agent exactly as it measures a baseline. A corrupt file, a file
+that is not a navrl agent, or one trained for another env or observation space gets a clear
+``ValueError``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+import navrl
+
+META_NAME = "navrl.json"
+
+
+def save_agent(model: Any, path: str | Path, meta: dict[str, Any]) -> Path:
+    """Write ``model`` and ``meta`` to ``path`` atomically."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".zip")
+    os.close(fd)
+    try:
+        model.save(tmp)
+        with zipfile.ZipFile(tmp, "a") as archive:
+            archive.writestr(META_NAME, json.dumps({"navrl_version": navrl.__version__, **meta}, indent=1))
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def read_meta(path: str | Path) -> dict[str, Any]:
+    """The navrl metadata of an agent file; ``ValueError`` if it is not a readable navrl agent."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"agent file {path} does not exist")
+    try:
+        with zipfile.ZipFile(path) as archive:
+            if META_NAME not in archive.namelist():
+                raise ValueError(f"{path} is a zip file but not a navrl agent (it has no {META_NAME})")
+            meta = json.loads(archive.read(META_NAME))
+    except (zipfile.BadZipFile, OSError, json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise ValueError(f"agent file {path} is corrupt or not an agent: {err}") from None
+    for key in ("env_id", "sensing", "algo", "observation_space"):
+        if key not in meta:
+            raise ValueError(f"agent file {path} lacks '{key}' in its {META_NAME}")
+    return dict(meta)
+
+
+def load_model(path: str | Path, env: Any = None) -> tuple[Any, dict[str, Any]]:
+    """(model, metadata) of an agent file or checkpoint."""
+    from navrl.agents.algorithms import get_algorithm
+
+    meta = read_meta(path)
+    cls = get_algorithm(meta["algo"]).cls
+    try:
+        model = cls.load(str(path), env=env, device="cpu")
+    except Exception as err:  # SB3 raises many kinds on a damaged archive
+        raise ValueError(f"agent file {path} could not be loaded by {cls.__name__}: {err}") from None
+    return model, meta
+
+
+class AgentPolicy:
+    """A trained agent behind the planner interface. Knows exactly its observation (its sensing)."""
+
+    privileged = False
+
+    def __init__(self, path: str | Path, *, deterministic: bool = True) -> None:
+        self.path = Path(path)
+        self.model, self.meta = load_model(self.path)
+        self.sensing: str = self.meta["sensing"]
+        self.name = self.meta.get("name") or f"{self.meta['algo']}:{self.path.stem}"
+        self.deterministic = deterministic
+        self._recurrent = self.meta["algo"] == "recurrent-ppo"
+        self._state: Any = None
+
+    def check_env(self, env_id: str, observation_space: Any) -> None:
+        """``ValueError`` unless the agent was trained for this env and observation space."""
+        if env_id != self.meta["env_id"]:
+            raise ValueError(f"agent {self.path} was trained for {self.meta['env_id']}, not for {env_id}")
+        if str(observation_space) != self.meta["observation_space"]:
+            raise ValueError(
+                f"agent {self.path} was trained on observations {self.meta['observation_space']}, "
+                f"not on {observation_space} (sensing {self.meta['sensing']!r})"
+            )
+
+    def act(self, obs: Any, info: Any = None) -> NDArray[np.int64]:
+        if self._recurrent:
+            n = len(obs["state"]) if isinstance(obs, dict) else len(obs)
+            starts = np.asarray(info["new_episode"]) if info and "new_episode" in info else np.zeros(n, bool)
+            actions, self._state = self.model.predict(
+                obs, state=self._state, episode_start=starts, deterministic=self.deterministic
+            )
+        else:
+            actions, _ = self.model.predict(obs, deterministic=self.deterministic)
+        return np.asarray(actions)

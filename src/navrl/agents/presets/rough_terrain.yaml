@@ -1,0 +1,68 @@
+# Hyper-parameter presets for navrl/RoughTerrain-v0, per algorithm (RL-Zoo style).
+# `sensing:` entries override the algorithm's values for one sensing input. Every value can be
+# overridden from the command line: navrl train ... --set hyperparams.learning_rate=1e-3
+# Batched env, large minibatches, few epochs and small networks decide speed on a 2-core CPU
+# (DESIGN.md, "Speed facts").
+env_id: navrl/RoughTerrain-v0
+
+ppo:
+  num_envs: 256
+  torch_threads: 1
+  env: {pool: {size: 8, refresh_every_steps: 20000}}
+  hyperparams:
+    n_steps: 32
+    batch_size: 2048
+    n_epochs: 4
+    learning_rate: 3.0e-4
+    gamma: 0.99
+    gae_lambda: 0.95
+    ent_coef: 0.01
+    policy_kwargs: {net_arch: [64, 64]}
+  sensing:
+    local-centered:
+      torch_threads: 2
+      hyperparams: {policy_kwargs: {net_arch: [64, 64], features_extractor_class: PatchStateExtractor}}
+    local-ahead:
+      torch_threads: 2
+      hyperparams: {policy_kwargs: {net_arch: [64, 64], features_extractor_class: PatchStateExtractor}}
+
+a2c:
+  num_envs: 256
+  torch_threads: 1
+  env: {pool: {size: 8, refresh_every_steps: 20000}}
+  hyperparams:
+    n_steps: 8
+    learning_rate: 7.0e-4
+    gamma: 0.99
+    ent_coef: 0.01
+    policy_kwargs: {net_arch: [64, 64]}
+
+dqn:
+  num_envs: 64
+  torch_threads: 1
+  env: {pool: {size: 8, refresh_every_steps: 20000}}
+  hyperparams:
+    learning_rate: 5.0e-4
+    buffer_size: 200000
+    learning_starts: 5000
+    batch_size: 256
+    train_freq: 1
+    gradient_steps: 4
+    target_update_interval: 2000
+    exploration_fraction: 0.2
+    exploration_final_eps: 0.02
+    gamma: 0.99
+    policy_kwargs: {net_arch: [64, 64]}
+
+recurrent-ppo:
+  num_envs: 256
+  torch_threads: 1
+  env: {pool: {size: 8, refresh_every_steps: 20000}}
+  hyperparams:
+    n_steps: 32
+    batch_size: 2048
+    n_epochs: 4
+    learning_rate: 3.0e-4
+    gamma: 0.99
+    ent_coef: 0.01
+    policy_kwargs: {net_arch: [64, 64], lstm_hidden_size: 64}

@@ -1,0 +1,390 @@
+"""``navrl train``: SB3 / sb3-contrib algorithms on the batched env, with checkpoints and resume.
+
+One run folder holds everything about a run:
+
+- ``config.yaml``: the resolved config (preset + overrides), the navrl version and git commit;
+- ``progress.csv``: one row per rollout (fixed columns, appended; see :data:`CSV_COLUMNS`);
+- ``tb/``: TensorBoard logs (episode return and length, success rate, losses, evaluation);
+- ``checkpoints/last.zip`` (+ ``last_replay_buffer.pkl`` for off-policy algorithms) every
+  ``checkpoint_every`` steps, written atomically, and ``checkpoints/last.json`` with its step;
+- ``best_model.zip`` (best success on the evaluation test set) and ``final_model.zip``: agent
+  files (:mod:`navrl.agents.agent_file`) that ``navrl eval --policy agent:PATH`` runs.
+
+``resume`` continues from the last checkpoint without resetting the timestep counter (seed 003,
+"training protocol"), with the replay buffer where there is one; at most the steps since that
+checkpoint are lost. The environment restarts from a seed derived from the checkpoint step.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import math
+import os
+import subprocess
+import time
+from dataclasses import asdict, dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from stable_baselines3.common.logger import KVWriter
+
+import navrl
+from navrl.agents.agent_file import META_NAME, save_agent
+from navrl.agents.algorithms import get_algorithm
+from navrl.core.io import atomic_write_json, atomic_write_text
+
+PRESET_FILES = {"navrl/RoughTerrain-v0": "rough_terrain.yaml"}
+CSV_COLUMNS = (
+    "time/total_timesteps",
+    "time/fps",
+    "time/elapsed_s",
+    "rollout/ep_rew_mean",
+    "rollout/ep_len_mean",
+    "rollout/success_rate",
+    "train/loss",
+    "train/value_loss",
+    "train/policy_gradient_loss",
+    "train/entropy_loss",
+    "eval/success_rate",
+)
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Everything a run needs; printed and saved with it."""
+
+    env_id: str = "navrl/RoughTerrain-v0"
+    sensing: str = "local-ahead"
+    algo: str = "ppo"
+    timesteps: int = 1_000_000
+    """Total environment steps (over all robots)."""
+    seed: int = 0
+    num_envs: int = 256
+    """Robots simulated at once (rows of the batched env)."""
+    torch_threads: int = 1
+    env: dict[str, Any] = field(default_factory=dict)
+    """Env options (``navrl.make_vec`` keywords)."""
+    hyperparams: dict[str, Any] = field(default_factory=dict)
+    """Keyword arguments of the algorithm's constructor."""
+    checkpoint_every: int = 100_000
+    eval_every: int = 0
+    """Evaluate on ``eval_test_set`` every this many steps (0: only at the end)."""
+    eval_test_set: str = "rough-terrain-100"
+
+    def __post_init__(self) -> None:
+        for name in ("timesteps", "num_envs", "torch_threads", "checkpoint_every"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value < 1:
+                raise ValueError(f"TrainConfig.{name} must be an integer >= 1; got {value!r}")
+        if not isinstance(self.eval_every, int) or self.eval_every < 0:
+            raise ValueError(f"TrainConfig.eval_every must be an integer >= 0; got {self.eval_every!r}")
+        get_algorithm(self.algo)
+
+
+def _merge(base: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
+    out = copy.deepcopy(base)
+    for key, value in new.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def parse_overrides(items: list[str]) -> dict[str, Any]:
+    """``["hyperparams.learning_rate=1e-3", "num_envs=64"]`` -> a nested dict (values parsed as YAML)."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, raw = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"an override must look like key=value or a.b=value; got {item!r}")
+        try:
+            value = yaml.safe_load(raw)
+        except yaml.YAMLError as err:
+            raise ValueError(f"override {item!r}: the value is not valid YAML ({err})") from None
+        node = out
+        *parents, leaf = key.split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[leaf] = value
+    return out
+
+
+def resolve_config(env_id: str, algo: str, sensing: str, overrides: dict[str, Any] | None = None) -> TrainConfig:
+    """The env's preset for ``algo`` (and ``sensing``), then ``overrides``."""
+    get_algorithm(algo)
+    if env_id not in PRESET_FILES:
+        raise ValueError(f"no presets for env {env_id!r}; known: {', '.join(PRESET_FILES)}")
+    text = resources.files("navrl.agents").joinpath("presets", PRESET_FILES[env_id]).read_text()
+    presets = yaml.safe_load(text)
+    if algo not in presets:
+        known = ", ".join(k for k in presets if k != "env_id")
+        raise ValueError(f"no preset for algorithm {algo!r} on {env_id}; presets: {known}")
+    preset = dict(presets[algo])
+    per_sensing = preset.pop("sensing", {}) or {}
+    resolved = _merge(preset, per_sensing.get(sensing, {}))
+    resolved = _merge(resolved, overrides or {})
+    resolved.update(env_id=env_id, algo=algo, sensing=sensing)
+    unknown = sorted(set(resolved) - {f for f in TrainConfig.__dataclass_fields__})
+    if unknown:
+        raise ValueError(f"unknown train option(s) {unknown}; allowed: {', '.join(TrainConfig.__dataclass_fields__)}")
+    return TrainConfig(**resolved)
+
+
+def git_commit() -> str:
+    try:
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5, cwd=Path(__file__).parent
+        )
+        return out.stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def _policy_kwargs(kwargs: dict[str, Any]) -> dict[str, Any]:
+    kwargs = dict(kwargs)
+    extractor = kwargs.get("features_extractor_class")
+    if isinstance(extractor, str):
+        from navrl.agents import extractors
+
+        if not hasattr(extractors, extractor):
+            raise ValueError(f"unknown features_extractor_class {extractor!r} (looked in navrl.agents.extractors)")
+        kwargs["features_extractor_class"] = getattr(extractors, extractor)
+    return kwargs
+
+
+def make_env(config: TrainConfig, seed: int) -> Any:
+    venv = navrl.make_sb3_vec(config.env_id, num_envs=config.num_envs, sensing=config.sensing, **config.env)
+    venv.seed(seed)
+    return venv
+
+
+def build_model(config: TrainConfig, venv: Any) -> Any:
+    from gymnasium import spaces
+
+    entry = get_algorithm(config.algo)
+    is_dict = isinstance(venv.observation_space, spaces.Dict)
+    if config.algo == "recurrent-ppo":
+        policy = "MultiInputLstmPolicy" if is_dict else "MlpLstmPolicy"
+    else:
+        policy = "MultiInputPolicy" if is_dict else "MlpPolicy"
+    hyper = dict(config.hyperparams)
+    hyper["policy_kwargs"] = _policy_kwargs(hyper.get("policy_kwargs", {}))
+    try:
+        return entry.cls(policy, venv, seed=config.seed, device="cpu", verbose=0, **hyper)
+    except TypeError as err:
+        raise ValueError(f"bad hyperparams for {config.algo}: {err}") from None
+
+
+class _CSVWriter(KVWriter):
+    """Appends fixed columns to ``progress.csv`` (SB3's own CSV writer rewrites the whole file)."""
+
+    def __init__(self, path: Path) -> None:
+        new = not path.exists() or path.stat().st_size == 0
+        self.file = path.open("a", newline="")
+        self.writer = csv.writer(self.file)
+        if new:
+            self.writer.writerow(CSV_COLUMNS)
+            self.file.flush()
+
+    def write(self, key_values: dict[str, Any], key_excluded: dict[str, Any], step: int = 0) -> None:
+        row = []
+        for key in CSV_COLUMNS:
+            value = key_values.get(key, "")
+            row.append(f"{value:.6g}" if isinstance(value, float) else value)
+        self.writer.writerow(row)
+        self.file.flush()
+
+    def close(self) -> None:
+        self.file.close()
+
+
+def _truncate_progress(path: Path, steps: int) -> None:
+    """Drop rows logged after the checkpoint a run resumes from (they belong to lost steps)."""
+    if not path.exists():
+        return
+    with path.open(newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        return
+    keep = [rows[0]] + [r for r in rows[1:] if r and r[0] and float(r[0]) <= steps]
+    atomic_write_text(path, "".join(",".join(r) + "\n" for r in keep))
+
+
+def _meta(config: TrainConfig, venv: Any, steps: int, name: str) -> dict[str, Any]:
+    return {
+        "name": name,
+        "env_id": config.env_id,
+        "sensing": config.sensing,
+        "algo": config.algo,
+        "observation_space": str(venv.observation_space),
+        "env": config.env,
+        "timesteps": steps,
+        "git_commit": git_commit(),
+    }
+
+
+def train(config: TrainConfig, out: str | Path, *, resume: bool = False, progress: bool = True) -> Path:
+    """Train (or resume) the run in folder ``out``; returns the path of the final agent file."""
+    import torch
+    from stable_baselines3.common.logger import Logger, TensorBoardOutputFormat
+
+    out = Path(out)
+    ckpt = out / "checkpoints" / "last.zip"
+    torch.set_num_threads(config.torch_threads)
+    if resume:
+        if not ckpt.exists():
+            raise ValueError(f"cannot resume: {ckpt} does not exist")
+        steps_done = int(json.loads((out / "checkpoints" / "last.json").read_text())["steps"])
+        venv = make_env(config, config.seed + steps_done)
+        from navrl.agents.agent_file import load_model
+
+        model, _ = load_model(ckpt, env=venv)
+        replay = out / "checkpoints" / "last_replay_buffer.pkl"
+        if get_algorithm(config.algo).off_policy and replay.exists():
+            model.load_replay_buffer(str(replay))
+        _truncate_progress(out / "progress.csv", steps_done)
+    else:
+        if ckpt.exists():
+            raise ValueError(f"{out} already holds a run; resume it (--resume) or choose another --out")
+        out.mkdir(parents=True, exist_ok=True)
+        venv = make_env(config, config.seed)
+        model = build_model(config, venv)
+        steps_done = 0
+    record = {"config": asdict(config), "navrl_version": navrl.__version__, "git_commit": git_commit()}
+    atomic_write_text(out / "config.yaml", yaml.safe_dump(record, sort_keys=False))
+    model.set_logger(Logger(str(out), [_CSVWriter(out / "progress.csv"), TensorBoardOutputFormat(str(out / "tb"))]))
+    callback = _RunCallback(config, out, venv, progress=progress)
+    remaining = config.timesteps - model.num_timesteps
+    if remaining > 0:
+        model.learn(total_timesteps=remaining, callback=callback.sb3, reset_num_timesteps=False, progress_bar=False)
+    callback.finish(model)
+    return out / "final_model.zip"
+
+
+class _RunCallback:
+    """Progress bar, checkpoints, periodic evaluation with the best model kept, extra log keys."""
+
+    def __init__(self, config: TrainConfig, out: Path, venv: Any, *, progress: bool) -> None:
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        parent = self
+
+        class _Callback(BaseCallback):
+            def _on_training_start(self) -> None:
+                parent.start(self.model)
+
+            def _on_step(self) -> bool:
+                parent.step(self.model)
+                return True
+
+            def _on_rollout_end(self) -> None:
+                parent.rollout_end(self.model)
+
+            def _on_training_end(self) -> None:
+                parent.stop()
+
+        self.sb3 = _Callback()
+        self.config, self.out, self.venv = config, out, venv
+        self.show_progress = progress
+        self.best = -math.inf
+        self.t0 = time.perf_counter()
+        self.start_steps = 0
+        self.next_checkpoint = 0
+        self.next_eval = 0
+        self.bar: Any = None
+        self.task: Any = None
+
+    def start(self, model: Any) -> None:
+        every = self.config.checkpoint_every
+        self.start_steps = model.num_timesteps
+        self.next_checkpoint = (model.num_timesteps // every + 1) * every
+        if self.config.eval_every:
+            self.next_eval = (model.num_timesteps // self.config.eval_every + 1) * self.config.eval_every
+        if self.show_progress:
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+            self.bar = Progress(
+                TextColumn("{task.description}"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TextColumn("{task.fields[rate]} steps/s  success {task.fields[success]}"),
+                TimeRemainingColumn(),
+            )
+            self.bar.start()
+            self.task = self.bar.add_task(
+                f"{self.config.algo} {self.config.sensing}",
+                total=self.config.timesteps,
+                completed=model.num_timesteps,
+                rate="-",
+                success="-",
+            )
+
+    def step(self, model: Any) -> None:
+        if model.num_timesteps >= self.next_checkpoint:
+            self.checkpoint(model)
+            self.next_checkpoint += self.config.checkpoint_every
+        if self.config.eval_every and model.num_timesteps >= self.next_eval:
+            self.evaluate(model)
+            self.next_eval += self.config.eval_every
+
+    def rollout_end(self, model: Any) -> None:
+        elapsed = time.perf_counter() - self.t0
+        rate = (model.num_timesteps - self.start_steps) / max(elapsed, 1e-9)
+        success = float(np.mean(model.ep_success_buffer)) if len(model.ep_success_buffer) else float("nan")
+        model.logger.record("rollout/success_rate", success)
+        model.logger.record("time/elapsed_s", elapsed)
+        if self.bar is not None:
+            self.bar.update(self.task, completed=model.num_timesteps, rate=f"{rate:,.0f}", success=f"{success:.2f}")
+
+    def stop(self) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+            self.bar = None
+
+    def checkpoint(self, model: Any) -> None:
+        folder = self.out / "checkpoints"
+        save_agent(model, folder / "last.zip", _meta(self.config, self.venv, model.num_timesteps, "checkpoint"))
+        if get_algorithm(self.config.algo).off_policy:
+            tmp = folder / ".last_replay_buffer.tmp.pkl"
+            model.save_replay_buffer(str(tmp))
+            os.replace(tmp, folder / "last_replay_buffer.pkl")
+        atomic_write_json(folder / "last.json", {"steps": int(model.num_timesteps)})
+
+    def evaluate(self, model: Any) -> float:
+        from navrl.eval.evaluate import evaluate
+        from navrl.eval.test_sets import load_test_set
+
+        class _Policy:
+            name = f"{self.config.algo}-{self.config.sensing}"
+
+            def act(self, obs: Any, info: Any = None) -> Any:
+                return model.predict(obs, deterministic=True)[0]
+
+        if self.config.algo == "recurrent-ppo":
+            return float("nan")  # evaluated from its saved file (needs per-row recurrent state)
+        result = evaluate(_Policy(), load_test_set(self.config.eval_test_set), sensing=self.config.sensing)
+        success = float(np.mean([r.success for r in result.records]))
+        model.logger.record("eval/success_rate", success)
+        if success > self.best:
+            self.best = success
+            save_agent(model, self.out / "best_model.zip", _meta(self.config, self.venv, model.num_timesteps, "best"))
+        return success
+
+    def finish(self, model: Any) -> None:
+        self.stop()
+        self.checkpoint(model)
+        if self.config.algo != "recurrent-ppo":
+            self.evaluate(model)
+            model.logger.record("time/total_timesteps", model.num_timesteps)
+            model.logger.dump(model.num_timesteps)
+        name = f"{self.config.algo}-{self.config.sensing}"
+        save_agent(model, self.out / "final_model.zip", _meta(self.config, self.venv, model.num_timesteps, name))
+
+
+__all__ = ["META_NAME", "TrainConfig", "parse_overrides", "resolve_config", "train"]

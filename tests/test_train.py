@@ -1,0 +1,136 @@
+"""The training pipeline: presets and overrides, run folders, agent files, checkpoints and resume."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import zipfile
+
+import numpy as np
+import pytest
+
+from navrl.agents.agent_file import AgentPolicy, read_meta
+from navrl.agents.train import TrainConfig, parse_overrides, resolve_config, train
+from navrl.eval.evaluate import evaluate
+from navrl.eval.test_sets import TestCase, TestSet
+
+FAST = {
+    "num_envs": 32,
+    "checkpoint_every": 2048,
+    "env": {"terrain": {"size_m": 60.0}, "pool": {"size": 2, "refresh_every_steps": 0}},
+    "hyperparams": {"n_steps": 32, "batch_size": 512, "n_epochs": 2},
+}
+SMALL_SET = TestSet(
+    name="small",
+    env_id="navrl/RoughTerrain-v0",
+    env_options={"terrain": {"size_m": 60.0}, "pool": {"seed": 9, "size": 2}},
+    cases=(TestCase(0, (20.0, 20.0, 0.0), (32.0, 25.0)), TestCase(1, (40.0, 40.0, 2.0), (28.0, 30.0))),
+)
+
+
+def _rows(run):
+    with (run / "progress.csv").open() as f:
+        return list(csv.DictReader(f))
+
+
+def test_presets_and_overrides():
+    config = resolve_config("navrl/RoughTerrain-v0", "ppo", "local-ahead", parse_overrides(["hyperparams.gamma=0.995"]))
+    assert config.hyperparams["gamma"] == 0.995 and config.hyperparams["n_steps"] == 32
+    assert config.hyperparams["policy_kwargs"]["features_extractor_class"] == "PatchStateExtractor"
+    zero = resolve_config("navrl/RoughTerrain-v0", "ppo", "zero")
+    assert "features_extractor_class" not in zero.hyperparams["policy_kwargs"]
+    assert parse_overrides(["a.b.c=[1, 2]", "n=3"]) == {"a": {"b": {"c": [1, 2]}}, "n": 3}
+    with pytest.raises(ValueError, match=r"an override must look like key=value"):
+        parse_overrides(["gamma"])
+    with pytest.raises(ValueError, match=r"unknown algorithm 'xyz'; known: a2c, dqn, ppo, recurrent-ppo, sac"):
+        resolve_config("navrl/RoughTerrain-v0", "xyz", "zero")
+    with pytest.raises(ValueError, match=r"unknown train option\(s\) \['epochs'\]"):
+        resolve_config("navrl/RoughTerrain-v0", "ppo", "zero", {"epochs": 3})
+    with pytest.raises(ValueError, match=r"TrainConfig.timesteps must be an integer >= 1; got 0"):
+        resolve_config("navrl/RoughTerrain-v0", "ppo", "zero", {"timesteps": 0})
+
+
+def test_train_writes_a_run_folder_and_an_agent_that_navrl_evaluates(tmp_path):
+    config = resolve_config("navrl/RoughTerrain-v0", "ppo", "immediate", {**FAST, "timesteps": 4096})
+    final = train(config, tmp_path / "run", progress=False)
+    run = tmp_path / "run"
+    saved = json.loads(json.dumps(__import__("yaml").safe_load((run / "config.yaml").read_text())))
+    assert saved["config"]["timesteps"] == 4096 and saved["navrl_version"] and saved["git_commit"]
+    rows = _rows(run)
+    steps = [int(r["time/total_timesteps"]) for r in rows if r["time/total_timesteps"]]
+    assert steps == sorted(steps) and steps[-1] >= 4096 and any(r["train/value_loss"] for r in rows)
+    assert list((run / "tb").iterdir())
+    agent = AgentPolicy(final)
+    assert agent.sensing == "immediate" and read_meta(final)["timesteps"] >= 4096
+    result = evaluate(agent, SMALL_SET, sensing=agent.sensing)
+    assert len(result.records) == 2
+    import navrl
+
+    env = navrl.make_vec("navrl/RoughTerrain-v0", num_envs=1, sensing="zero")
+    with pytest.raises(ValueError, match=r"was trained on observations Box"):
+        agent.check_env("navrl/RoughTerrain-v0", env.single_observation_space)
+    with pytest.raises(ValueError, match=r"was trained for navrl/RoughTerrain-v0, not for navrl/Moose-v0"):
+        agent.check_env("navrl/Moose-v0", env.single_observation_space)
+    with pytest.raises(ValueError, match=r"already holds a run; resume it"):
+        train(config, run, progress=False)
+
+
+def test_corrupt_and_foreign_agent_files(tmp_path):
+    junk = tmp_path / "junk.zip"
+    junk.write_bytes(b"not a zip at all")
+    with pytest.raises(ValueError, match=r"is corrupt or not an agent"):
+        AgentPolicy(junk)
+    foreign = tmp_path / "foreign.zip"
+    with zipfile.ZipFile(foreign, "w") as z:
+        z.writestr("data", "{}")
+    with pytest.raises(ValueError, match=r"is a zip file but not a navrl agent"):
+        AgentPolicy(foreign)
+    with pytest.raises(ValueError, match=r"does not exist"):
+        AgentPolicy(tmp_path / "missing.zip")
+
+
+def test_sigkill_then_resume_loses_at_most_the_steps_since_the_last_checkpoint(tmp_path):
+    run = tmp_path / "run"
+    sets = ["num_envs=32", "checkpoint_every=2048", "env={terrain: {size_m: 60.0}, pool: {size: 2}}",
+            "hyperparams.n_steps=32", "hyperparams.batch_size=512", "hyperparams.n_epochs=2"]  # fmt: skip
+    cmd = [sys.executable, "-m", "navrl.cli", "train", "--sensing", "zero", "--timesteps", "30000", "--no-progress",
+           "--out", str(run)] + [a for s in sets for a in ("--set", s)]  # fmt: skip
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    marker = run / "checkpoints" / "last.json"
+    deadline = time.time() + 120
+    while time.time() < deadline and not (marker.exists() and json.loads(marker.read_text())["steps"] >= 4096):
+        assert proc.poll() is None, proc.stderr.read().decode()
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    saved = json.loads(marker.read_text())["steps"]
+    logged = [int(r["time/total_timesteps"]) for r in _rows(run)]
+    assert saved >= 4096 and max(logged) < 30000  # killed mid-run
+    lost = max(logged) - saved
+    assert 0 <= lost <= 2048 + 32 * 32  # at most one checkpoint interval (plus the rollout in flight)
+
+    import yaml
+
+    config = TrainConfig(**yaml.safe_load((run / "config.yaml").read_text())["config"])
+    final = train(config, run, resume=True, progress=False)
+    steps = [int(r["time/total_timesteps"]) for r in _rows(run)]
+    assert steps == sorted(steps)  # the counter went on from the checkpoint: no reset to 0
+    assert steps[0] < saved < steps[-1] and steps[-1] >= 30000
+    rollouts = steps[:-1]  # the last row is the final evaluation, at the last rollout's step
+    assert rollouts == sorted(set(rollouts))  # rows logged after the checkpoint before the kill were dropped
+    assert read_meta(final)["timesteps"] >= 30000
+
+
+def test_dqn_checkpoints_its_replay_buffer_and_resumes(tmp_path):
+    fast = {**FAST, "hyperparams": {"learning_starts": 256, "buffer_size": 5000, "batch_size": 64}}
+    config = resolve_config("navrl/RoughTerrain-v0", "dqn", "zero", {**fast, "timesteps": 3000})
+    train(config, tmp_path / "run", progress=False)
+    buffer = tmp_path / "run" / "checkpoints" / "last_replay_buffer.pkl"
+    assert buffer.exists() and buffer.stat().st_size > 0
+    longer = TrainConfig(**{**config.__dict__, "timesteps": 5000})
+    final = train(longer, tmp_path / "run", resume=True, progress=False)
+    assert read_meta(final)["timesteps"] >= 5000
+    assert np.isfinite([float(r["time/total_timesteps"]) for r in _rows(tmp_path / "run")]).all()
