@@ -50,6 +50,8 @@ CSV_COLUMNS = (
     "train/value_loss",
     "train/policy_gradient_loss",
     "train/entropy_loss",
+    "train/critic_loss",
+    "train/actor_loss",
     "eval/success_rate",
 )
 

@@ -19,12 +19,20 @@ ppo:
     ent_coef: 0.01
     policy_kwargs: {net_arch: [64, 64]}
   sensing:
+    # A small CNN for the metric elevation patch (navrl.agents.extractors). One torch thread: a
+    # second one gains nothing here and collapses when anything else uses the CPU.
     local-centered:
-      torch_threads: 2
-      hyperparams: {policy_kwargs: {net_arch: [64, 64], features_extractor_class: PatchStateExtractor}}
+      hyperparams:
+        policy_kwargs:
+          net_arch: [64, 64]
+          features_extractor_class: PatchStateExtractor
+          features_extractor_kwargs: {channels: [8, 16, 32]}
     local-ahead:
-      torch_threads: 2
-      hyperparams: {policy_kwargs: {net_arch: [64, 64], features_extractor_class: PatchStateExtractor}}
+      hyperparams:
+        policy_kwargs:
+          net_arch: [64, 64]
+          features_extractor_class: PatchStateExtractor
+          features_extractor_kwargs: {channels: [8, 16, 32]}
 
 a2c:
   num_envs: 256

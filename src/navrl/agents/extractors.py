@@ -1,0 +1,107 @@
+"""Feature extractors for Stable-Baselines3 policies on navrl's observation spaces.
+
+``PatchStateExtractor`` reads the ``Dict`` observations of the local sensing modes: a small CNN
+for the elevation patch (metric heights [m], float, not a uint8 image) and a one-layer MLP for
+every other key, concatenated. SB3's ``CombinedExtractor`` would flatten the float patch into
+1,024 inputs (it takes only uint8 images to be images), and its ``NatureCNN`` is an Atari network
+sized for 84 x 84 frames: on this CPU the learner, not the env, sets the pace (DESIGN.md, "Speed
+facts"), so the encoder is sized to a 32 x 32 input.
+
+Use with ``PPO("MultiInputPolicy", env, policy_kwargs={"features_extractor_class": PatchStateExtractor})``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import torch as th
+from stable_baselines3.common.preprocessing import get_flattened_obs_dim
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from stable_baselines3.common.type_aliases import TensorDict
+from torch import nn
+
+MIN_PATCH_CELLS = 17
+"""Smallest patch side [cells] the CNN takes: three unpadded stride-2 convolutions (k5, k3, k3)."""
+
+
+class PatchStateExtractor(BaseFeaturesExtractor):
+    """CNN over the ``patch_key`` entry (C, H, W) plus MLP over the other entries, concatenated.
+
+    Patch: ``patch * patch_scale`` (0.25: the patch's +-4 m maps to +-1), then conv 16 k5 s2,
+    ReLU, conv 32 k3 s2, ReLU, conv 32 k3 s2, ReLU (32 x 32 -> 14 -> 6 -> 2 cells), flatten,
+    Linear to ``patch_features``, ReLU. Other keys, in the space's (sorted) key order: flattened
+    (after SB3's preprocessing: one-hot for discrete entries), concatenated, Linear to
+    ``state_features``, ReLU — the policy's own ``net_arch`` adds depth after this. ``features_dim``
+    is ``patch_features + state_features`` (only ``patch_features`` when the patch is the only key).
+    """
+
+    def __init__(
+        self,
+        observation_space: gym.Space,
+        patch_key: str = "patch",
+        patch_features: int = 64,
+        state_features: int = 64,
+        patch_scale: float = 0.25,
+        channels: tuple[int, int, int] = (16, 32, 32),
+    ) -> None:
+        name = type(self).__name__
+        if not isinstance(observation_space, gym.spaces.Dict):
+            raise ValueError(
+                f"{name} needs a Dict observation space with a {patch_key!r} entry; got "
+                f"{type(observation_space).__name__} (use MlpPolicy / FlattenExtractor for a Box)"
+            )
+        if patch_key not in observation_space.spaces:
+            raise ValueError(
+                f"{name}: observation space has no {patch_key!r} entry; its keys are "
+                f"{list(observation_space.spaces)} (set patch_key=)"
+            )
+        patch_space = observation_space.spaces[patch_key]
+        if not isinstance(patch_space, gym.spaces.Box) or len(patch_space.shape) != 3:
+            raise ValueError(
+                f"{name}: observation_space[{patch_key!r}] must be a 3-D Box (channels, height, width); "
+                f"got {patch_space}"
+            )
+        in_channels, height, width = patch_space.shape
+        if min(height, width) < MIN_PATCH_CELLS:
+            raise ValueError(
+                f"{name}: the patch must be at least {MIN_PATCH_CELLS} x {MIN_PATCH_CELLS} cells for its CNN; "
+                f"got {height} x {width}"
+            )
+        for arg, value in (("patch_features", patch_features), ("state_features", state_features)):
+            if not isinstance(value, int) or value < 1:
+                raise ValueError(f"{name}.{arg} must be a positive int; got {value!r}")
+        channels = tuple(channels)  # type: ignore[assignment]  # a YAML / JSON list is fine too
+        if len(channels) != 3 or not all(isinstance(c, int) and c >= 1 for c in channels):
+            raise ValueError(f"{name}.channels must be three positive ints (one per conv layer); got {channels!r}")
+        if not (math.isfinite(patch_scale) and patch_scale > 0):
+            raise ValueError(f"{name}.patch_scale must be a finite number > 0; got {patch_scale!r}")
+
+        state_keys = [k for k in observation_space.spaces if k != patch_key]
+        state_dim = sum(get_flattened_obs_dim(observation_space.spaces[k]) for k in state_keys)
+        super().__init__(observation_space, features_dim=patch_features + (state_features if state_keys else 0))
+        self.patch_key = patch_key
+        self.state_keys = state_keys
+        self.patch_scale = float(patch_scale)
+
+        c1, c2, c3 = channels
+        conv = nn.Sequential(
+            nn.Conv2d(in_channels, c1, kernel_size=5, stride=2),
+            nn.ReLU(),
+            nn.Conv2d(c1, c2, kernel_size=3, stride=2),
+            nn.ReLU(),
+            nn.Conv2d(c2, c3, kernel_size=3, stride=2),
+            nn.ReLU(),
+            nn.Flatten(),
+        )
+        with th.no_grad():
+            conv_out = conv(th.zeros(1, in_channels, height, width)).shape[1]
+        self.patch_net = nn.Sequential(conv, nn.Linear(conv_out, patch_features), nn.ReLU())
+        self.state_net = nn.Sequential(nn.Linear(state_dim, state_features), nn.ReLU()) if state_keys else None
+
+    def forward(self, observations: TensorDict) -> th.Tensor:
+        patch = self.patch_net(observations[self.patch_key] * self.patch_scale)
+        if self.state_net is None:
+            return patch
+        state = th.cat([observations[k].flatten(start_dim=1) for k in self.state_keys], dim=1)
+        return th.cat([patch, self.state_net(state)], dim=1)
