@@ -134,3 +134,19 @@ def test_dqn_checkpoints_its_replay_buffer_and_resumes(tmp_path):
     final = train(longer, tmp_path / "run", resume=True, progress=False)
     assert read_meta(final)["timesteps"] >= 5000
     assert np.isfinite([float(r["time/total_timesteps"]) for r in _rows(tmp_path / "run")]).all()
+
+
+def test_feature_extractors_by_name():
+    from stable_baselines3.common.torch_layers import CombinedExtractor
+
+    from navrl.agents.extractors import PatchStateExtractor
+    from navrl.agents.train import _policy_kwargs
+
+    assert _policy_kwargs({"features_extractor_class": "PatchStateExtractor"})["features_extractor_class"] is (
+        PatchStateExtractor
+    )
+    assert _policy_kwargs({"features_extractor_class": "CombinedExtractor"})["features_extractor_class"] is (
+        CombinedExtractor
+    )
+    with pytest.raises(ValueError, match=r"unknown features_extractor_class 'Nope'"):
+        _policy_kwargs({"features_extractor_class": "Nope"})

@@ -151,12 +151,20 @@ def git_commit() -> str:
 def _policy_kwargs(kwargs: dict[str, Any]) -> dict[str, Any]:
     kwargs = dict(kwargs)
     extractor = kwargs.get("features_extractor_class")
-    if isinstance(extractor, str):
+    if isinstance(extractor, str):  # navrl's extractors first, then SB3's (CombinedExtractor, ...)
+        from stable_baselines3.common import torch_layers
+
         from navrl.agents import extractors
 
-        if not hasattr(extractors, extractor):
-            raise ValueError(f"unknown features_extractor_class {extractor!r} (looked in navrl.agents.extractors)")
-        kwargs["features_extractor_class"] = getattr(extractors, extractor)
+        for module in (extractors, torch_layers):
+            if hasattr(module, extractor):
+                kwargs["features_extractor_class"] = getattr(module, extractor)
+                break
+        else:
+            raise ValueError(
+                f"unknown features_extractor_class {extractor!r} "
+                "(looked in navrl.agents.extractors and stable_baselines3.common.torch_layers)"
+            )
     return kwargs
 
 
