@@ -207,3 +207,22 @@ def test_plot_runs_errors(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="at least one run folder"):
         plot_runs([], tmp_path / "x.png")
     assert not (tmp_path / "x.png").exists()
+
+
+def test_coarse_layout_and_bad_layout():
+    import gymnasium as gym
+    import numpy as np
+    import pytest
+    import torch as th
+
+    from navrl.agents.extractors import PatchStateExtractor
+
+    space = gym.spaces.Dict(
+        {"patch": gym.spaces.Box(-4, 4, (1, 32, 32), np.float32), "state": gym.spaces.Box(-1, 1, (6,), np.float32)}
+    )
+    extractor = PatchStateExtractor(space, layout="coarse", channels=(8, 16, 16))
+    out = extractor({"patch": th.zeros(5, 1, 32, 32), "state": th.zeros(5, 6)})
+    assert out.shape == (5, extractor.features_dim) == (5, 128)
+    assert extractor.patch_net[0][4].out_channels == 16  # third conv's width
+    with pytest.raises(ValueError, match=r"PatchStateExtractor.layout must be one of 'fine', 'coarse'; got 'deep'"):
+        PatchStateExtractor(space, layout="deep")

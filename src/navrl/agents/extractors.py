@@ -22,14 +22,23 @@ from stable_baselines3.common.type_aliases import TensorDict
 from torch import nn
 
 MIN_PATCH_CELLS = 17
-"""Smallest patch side [cells] the CNN takes: three unpadded stride-2 convolutions (k5, k3, k3)."""
+"""Smallest patch side [cells] both layouts take (three unpadded convolutions)."""
+LAYOUTS = {
+    "fine": ((5, 2), (3, 2), (3, 2)),  # 32 x 32 -> 14 -> 6 -> 2
+    "coarse": ((4, 4), (3, 1), (3, 1)),  # 32 x 32 -> 8 -> 6 -> 4: one 0.4 m cell per first-layer output
+}
+"""(kernel, stride) of the three convolutions. ``coarse`` computes ~3x fewer first-layer outputs:
+PPO on local-ahead trained at 8.3k steps/s and reached 86 % on rough-terrain-100 after 1 M steps
+(issue 4 note); ``fine`` with channels (8, 16, 32) reached the same 86 % at 4.9k steps/s."""
 
 
 class PatchStateExtractor(BaseFeaturesExtractor):
     """CNN over the ``patch_key`` entry (C, H, W) plus MLP over the other entries, concatenated.
 
-    Patch: ``patch * patch_scale`` (0.25: the patch's +-4 m maps to +-1), then conv 16 k5 s2,
-    ReLU, conv 32 k3 s2, ReLU, conv 32 k3 s2, ReLU (32 x 32 -> 14 -> 6 -> 2 cells), flatten,
+    Patch: ``patch * patch_scale`` (0.25: the patch's +-4 m maps to +-1), then three convolutions
+    with ReLU, ``layout="fine"`` (default): conv 16 k5 s2, conv 32 k3 s2, conv 32 k3 s2
+    (32 x 32 -> 14 -> 6 -> 2 cells), or ``layout="coarse"``: k4 s4, k3 s1, k3 s1 (-> 8 -> 6 -> 4);
+    ``channels`` sets the three widths; flatten,
     Linear to ``patch_features``, ReLU. Other keys, in the space's (sorted) key order: flattened
     (after SB3's preprocessing: one-hot for discrete entries), concatenated, Linear to
     ``state_features``, ReLU — the policy's own ``net_arch`` adds depth after this. ``features_dim``
@@ -44,6 +53,7 @@ class PatchStateExtractor(BaseFeaturesExtractor):
         state_features: int = 64,
         patch_scale: float = 0.25,
         channels: tuple[int, int, int] = (16, 32, 32),
+        layout: str = "fine",
     ) -> None:
         name = type(self).__name__
         if not isinstance(observation_space, gym.spaces.Dict):
@@ -74,6 +84,8 @@ class PatchStateExtractor(BaseFeaturesExtractor):
         channels = tuple(channels)  # type: ignore[assignment]  # a YAML / JSON list is fine too
         if len(channels) != 3 or not all(isinstance(c, int) and c >= 1 for c in channels):
             raise ValueError(f"{name}.channels must be three positive ints (one per conv layer); got {channels!r}")
+        if layout not in LAYOUTS:
+            raise ValueError(f"{name}.layout must be one of {', '.join(map(repr, LAYOUTS))}; got {layout!r}")
         if not (math.isfinite(patch_scale) and patch_scale > 0):
             raise ValueError(f"{name}.patch_scale must be a finite number > 0; got {patch_scale!r}")
 
@@ -85,12 +97,13 @@ class PatchStateExtractor(BaseFeaturesExtractor):
         self.patch_scale = float(patch_scale)
 
         c1, c2, c3 = channels
+        (k1, s1), (k2, s2), (k3, s3) = LAYOUTS[layout]
         conv = nn.Sequential(
-            nn.Conv2d(in_channels, c1, kernel_size=5, stride=2),
+            nn.Conv2d(in_channels, c1, kernel_size=k1, stride=s1),
             nn.ReLU(),
-            nn.Conv2d(c1, c2, kernel_size=3, stride=2),
+            nn.Conv2d(c1, c2, kernel_size=k2, stride=s2),
             nn.ReLU(),
-            nn.Conv2d(c2, c3, kernel_size=3, stride=2),
+            nn.Conv2d(c2, c3, kernel_size=k3, stride=s3),
             nn.ReLU(),
             nn.Flatten(),
         )

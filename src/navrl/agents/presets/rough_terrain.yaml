@@ -26,13 +26,13 @@ ppo:
         policy_kwargs:
           net_arch: [64, 64]
           features_extractor_class: PatchStateExtractor
-          features_extractor_kwargs: {channels: [8, 16, 32]}
+          features_extractor_kwargs: {layout: coarse, channels: [8, 16, 16]}
     local-ahead:
       hyperparams:
         policy_kwargs:
           net_arch: [64, 64]
           features_extractor_class: PatchStateExtractor
-          features_extractor_kwargs: {channels: [8, 16, 32]}
+          features_extractor_kwargs: {layout: coarse, channels: [8, 16, 16]}
 
 a2c:
   num_envs: 256
