@@ -359,7 +359,11 @@ class _RunCallback:
 
     def checkpoint(self, model: Any) -> None:
         folder = self.out / "checkpoints"
-        save_agent(model, folder / "last.zip", _meta(self.config, self.venv, model.num_timesteps, "checkpoint"))
+        save_agent(
+            model,
+            folder / "last.zip",
+            _meta(self.config, self.venv, model.num_timesteps, f"{self.config.algo}-{self.config.sensing}-checkpoint"),
+        )
         if get_algorithm(self.config.algo).off_policy:
             tmp = folder / ".last_replay_buffer.tmp.pkl"
             model.save_replay_buffer(str(tmp))
@@ -383,7 +387,11 @@ class _RunCallback:
         model.logger.record("eval/success_rate", success)
         if success > self.best:
             self.best = success
-            save_agent(model, self.out / "best_model.zip", _meta(self.config, self.venv, model.num_timesteps, "best"))
+            save_agent(
+                model,
+                self.out / "best_model.zip",
+                _meta(self.config, self.venv, model.num_timesteps, f"{self.config.algo}-{self.config.sensing}-best"),
+            )
         return success
 
     def finish(self, model: Any) -> None:
