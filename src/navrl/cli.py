@@ -1,10 +1,12 @@
-"""The ``navrl`` command line: ``navrl demo | eval | testset | envs | terrain``.
+"""The ``navrl`` command line: ``navrl demo | eval | testset | train | plot | envs | terrain``.
 
 - ``navrl demo``: the main job on its embedded defaults. Until trained agents exist it evaluates
   every baseline on the ``rough-terrain-100`` test set at the sensing range it corresponds to,
   prints seed 000's table and writes the report (records, tables, plots) to ``--out``.
 - ``navrl eval``: policies on a test set, both seeds' tables, a report folder.
 - ``navrl testset generate|show NAME``: regenerate or describe a shipped test set.
+- ``navrl train``: train an agent (presets, overrides, checkpoints, ``--resume``); ``navrl plot``:
+  training curves of run folders.
 - ``navrl envs``: the table of registered environments.
 - ``navrl terrain``: generate a terrain, print its statistics and save its heatmap.
 """
