@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import asdict
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -227,16 +228,10 @@ def _train(args: argparse.Namespace) -> int:
             if getattr(args, key) is not None:
                 overrides[key] = getattr(args, key)
         config = resolve_config(args.env, args.algo, args.sensing, overrides)
-    print(yaml.safe_dump({"resolved config": asdict_config(config)}, sort_keys=False), end="")
+    print(yaml.safe_dump({"resolved config": asdict(config)}, sort_keys=False), end="")
     final = train(config, args.out, resume=args.resume, progress=not args.no_progress)
     print(f"agent: {final}  (evaluate with: navrl eval --policy agent:{final})")
     return 0
-
-
-def asdict_config(config: Any) -> dict[str, Any]:
-    from dataclasses import asdict
-
-    return asdict(config)
 
 
 def _testset(args: argparse.Namespace) -> int:

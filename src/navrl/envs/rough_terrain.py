@@ -69,7 +69,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.batched_env import BatchedEnv, Obs
-from navrl.core.config import build, check_choice, check_interval, check_range, replace, to_dict
+from navrl.core.config import build, check_choice, check_interval, check_range, replace
 from navrl.core.single import SingleEnv
 from navrl.robots.grid_yaw import GridYawVehicleConfig, attitude, next_pose
 from navrl.sensors.elevation_patch import ElevationPatchConfig, sample_patch
@@ -462,9 +462,6 @@ class RoughTerrainEnv(BatchedEnv):
     def terrain_of(self, row: int) -> Any:
         """The :class:`~navrl.worlds.terrain.Terrain` robot ``row`` drives on (privileged)."""
         return self.pool.terrain(int(self.world[row]))
-
-    def config_dict(self) -> dict[str, Any]:
-        return to_dict(self.config)
 
     def _render_row(self, row: int) -> NDArray[np.uint8]:
         from navrl.viz.render import render_navigation

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from navrl.core.io import atomic_write_bytes, atomic_write_json, atomic_write_text
+from navrl.core.io import atomic_write_json, atomic_write_text
 from navrl.eval.evaluate import Evaluation
 
 SEED003_METRICS = (
@@ -167,9 +167,9 @@ def write_report(
 
 
 def _save(fig: Any, path: Path) -> None:
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    atomic_write_bytes(path, buffer.getvalue())
+    from navrl.viz.terrain_plot import save_figure
+
+    save_figure(fig, path, dpi=110)
 
 
 def _plot_success(path: Path, rows: list[dict[str, Any]]) -> None:

@@ -23,20 +23,28 @@ def ring_potential(
     distance: NDArray[np.float64], goal_tolerance: float, spacing: float, rings: int, alpha: float
 ) -> NDArray[np.float64]:
     """``Phi(d) / R_ring``: the summed weight of the rings whose radius exceeds ``d``."""
-    inside = rings - np.floor((distance - goal_tolerance) / spacing)
-    count = np.clip(inside, 0, rings).astype(np.int64)  # rings with r_k > d
-    weights = alpha ** np.arange(rings, dtype=np.float64)  # alpha**(n - k) for k = n, n-1, ..., 1
-    table = np.concatenate([[0.0], np.cumsum(weights)])
-    return table[count]
+    return _potentials(goal_tolerance, spacing, rings, alpha, distance)[0]
 
 
 def ring_crossing(
     state: TaskState, goal_tolerance: float, spacing: float, rings: int, alpha: float
 ) -> NDArray[np.float64]:
     """Seed 000 ring reward in units of R_ring (weight the term by R_ring)."""
-    phi = ring_potential(state.distance, goal_tolerance, spacing, rings, alpha)
-    phi_prev = ring_potential(state.distance_prev, goal_tolerance, spacing, rings, alpha)
+    phi, phi_prev = _potentials(goal_tolerance, spacing, rings, alpha, state.distance, state.distance_prev)
     return phi - phi_prev
+
+
+def _potentials(
+    goal_tolerance: float, spacing: float, rings: int, alpha: float, *distances: NDArray[np.float64]
+) -> list[NDArray[np.float64]]:
+    """``Phi / R_ring`` at each array of distances, from one table of cumulative ring weights."""
+    weights = alpha ** np.arange(rings, dtype=np.float64)  # alpha**(n - k) for k = n, n-1, ..., 1
+    table = np.concatenate([[0.0], np.cumsum(weights)])
+    out = []
+    for distance in distances:
+        inside = rings - np.floor((distance - goal_tolerance) / spacing)
+        out.append(table[np.clip(inside, 0, rings).astype(np.int64)])  # index: rings with r_k > d
+    return out
 
 
 def goal_reached(state: TaskState, goal_tolerance: float) -> NDArray[np.bool_]:
