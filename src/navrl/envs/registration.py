@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-ENV_IDS = ("navrl/RoughTerrain-v0",)
+ENV_IDS = ("navrl/RoughTerrain-v0", "navrl/LidarNav-v0")
 
 
 def register_envs() -> None:
@@ -14,4 +14,11 @@ def register_envs() -> None:
             entry_point="navrl.envs.rough_terrain:make_single",
             vector_entry_point="navrl.envs.rough_terrain:RoughTerrainEnv",
             max_episode_steps=1500,
+        )
+    if "navrl/LidarNav-v0" not in gym.registry:
+        gym.register(
+            id="navrl/LidarNav-v0",
+            entry_point="navrl.envs.lidar_nav:make_single",
+            vector_entry_point="navrl.envs.lidar_nav:LidarNavEnv",
+            max_episode_steps=600,  # 120 s of 0.2 s steps
         )

@@ -1,0 +1,80 @@
+"""TurtleBot unicycle kinematics (seed 002, section 3.1.4, eqs. 3.3-3.7).
+
+The robot is commanded a linear velocity ``v`` [m/s] and an angular velocity ``omega`` [rad/s],
+applied for one step of ``step_duration_s`` (the seed's model is kinematic: commands take effect
+at once). The heading is updated first and the position moves along the *new* heading::
+
+    theta <- wrap(theta + omega * dt)         (3.3), wrapped to [-pi, pi)
+    x     <- x + v * cos(theta) * dt          (3.4)
+    y     <- y + v * sin(theta) * dt          (3.5)
+
+Eqs. 3.6-3.7 clip the position to the map shrunk by a padding; :func:`clip_to_bounds` does that
+(the env ends the episode as "out of bounds" when the unclipped position left the map).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from navrl.core.config import check_interval, check_range
+
+
+@dataclass(frozen=True)
+class UnicycleConfig:
+    """Velocity limits, time step and size of the TurtleBot-like robot (the seed gives no numbers)."""
+
+    step_duration_s: float = 0.2
+    """Delta t of one env step [s], in (0, 10]."""
+    linear_speed_mps: tuple[float, float] = (0.0, 1.0)
+    """(min, max) of the commanded linear velocity v [m/s]; a negative min allows reversing."""
+    max_angular_speed_radps: float = 1.0
+    """Limit of |omega| [rad/s], in (0, 10]; 1 keeps the action space inside [0, 1] x [-1, 1] as
+    Gymnasium's checker recommends (a TurtleBot3 turns at up to 1.8 rad/s)."""
+    radius_m: float = 0.2
+    """Radius of the robot's disc [m] (collision test and boundary padding), in (0, 2]."""
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        check_range(f"{name}.step_duration_s", self.step_duration_s, 0.0, 10.0, low_open=True)
+        check_interval(f"{name}.linear_speed_mps", self.linear_speed_mps, -10.0, 10.0)
+        if self.linear_speed_mps[1] <= 0:
+            raise ValueError(
+                f"{name}.linear_speed_mps must allow driving forward (max > 0); got {self.linear_speed_mps!r}"
+            )
+        check_range(f"{name}.max_angular_speed_radps", self.max_angular_speed_radps, 0.0, 10.0, low_open=True)
+        check_range(f"{name}.radius_m", self.radius_m, 0.0, 2.0, low_open=True)
+
+
+def wrap_angle(a: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Angles wrapped to [-pi, pi)."""
+    return (np.asarray(a) + math.pi) % (2 * math.pi) - math.pi
+
+
+def unicycle_step(
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    theta: NDArray[np.float64],
+    v: NDArray[np.float64],
+    omega: NDArray[np.float64],
+    dt: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """One step of eqs. 3.3-3.5 for every robot; returns new (x, y, theta)."""
+    theta = wrap_angle(theta + omega * dt)
+    return x + v * np.cos(theta) * dt, y + v * np.sin(theta) * dt, theta
+
+
+def clip_to_bounds(
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    bounds: tuple[float, float, float, float],
+    padding: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """Eqs. 3.6-3.7: positions clipped to the bounds shrunk by ``padding``, and whether each was inside."""
+    x0, y0, x1, y1 = bounds
+    cx = np.clip(x, x0 + padding, x1 - padding)
+    cy = np.clip(y, y0 + padding, y1 - padding)
+    return cx, cy, (cx == x) & (cy == y)

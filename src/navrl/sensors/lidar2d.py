@@ -1,0 +1,189 @@
+"""2D lidar on an occupancy grid and its down-sampling by min-pooling (seed 002, 3.1.5-3.1.6, Code A.1).
+
+Beams: ``num_beams`` evenly over 360 deg relative to the heading, beam j at
+``theta + 2 pi j / num_beams``; each reports the distance [m] to the first occupied cell within
+``max_range_m``, or ``-1`` where nothing is hit (seed 002's convention).
+
+The cast is an exact grid traversal (Amanatides & Woo, 1987) rather than the seed's Bresenham
+line: it visits every cell the ray passes through, in order, and the first occupied one gives the
+exact entry distance. (Bresenham's cells depict a line but skip cells a ray clips at a corner,
+so a beam can pass through the corner of an obstacle.) One numba kernel casts every beam of
+every robot; at 0.5 m cells and 5 m range a ray visits at most ~20 cells.
+
+Down-sampling (3.1.6, Code A.1): ``factor = ceil(target_resolution / initial_resolution)`` with
+``initial_resolution = 360 / num_beams``, ``sectors = ceil(num_beams / factor)``; sector s is
+the minimum over beams ``[s * factor, (s + 1) * factor)``, ``-1`` counting as "no hit" and ranges
+clipped to ``max_range``; a sector with no hit below ``max_range`` reports ``-1`` (the seed's
+text; its code's ``all(d == inf)`` test can never fire after the clip). A target resolution finer
+than the sensor's raises ``ValueError`` (the seed's code lets ``ceil`` round it up to factor 1).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+from numpy.typing import NDArray
+
+from navrl.core.config import check_range
+from navrl.core.kernels import batch_kernel
+
+NO_HIT = -1.0
+"""Range reported by a beam or sector that hits nothing within the maximum range."""
+
+
+@dataclass(frozen=True)
+class Lidar2DConfig:
+    """Beams, range and optional down-sampling of a planar lidar (Table 4.1)."""
+
+    num_beams: int = 100
+    """Beams over 360 deg, in [1, 3600] (seed 002: 10 range sensors or a 100-beam lidar)."""
+    max_range_m: float = 5.0
+    """Maximum range [m], in (0, 100] (seed 002: 5 m)."""
+    downsample_resolution_deg: float | None = None
+    """Target angular resolution [deg] of the min-pooled scan, in [360 / num_beams, 360]; None
+    keeps the raw beams (seed 002: 100 beams at 3.6 deg pooled to 36 deg, i.e. 10 sectors)."""
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        if not isinstance(self.num_beams, int) or isinstance(self.num_beams, bool) or not 1 <= self.num_beams <= 3600:
+            raise ValueError(f"{name}.num_beams must be an integer in [1, 3600]; got {self.num_beams!r}")
+        check_range(f"{name}.max_range_m", self.max_range_m, 0.0, 100.0, low_open=True)
+        if self.downsample_resolution_deg is not None:
+            downsample_params(self.num_beams, self.downsample_resolution_deg, field=f"{name}.downsample_resolution_deg")
+
+    @property
+    def factor(self) -> int:
+        """Beams per sector (1 without down-sampling)."""
+        if self.downsample_resolution_deg is None:
+            return 1
+        return downsample_params(self.num_beams, self.downsample_resolution_deg)[0]
+
+    @property
+    def outputs(self) -> int:
+        """Values in the (possibly down-sampled) scan."""
+        return -(-self.num_beams // self.factor)
+
+    def beam_angles(self) -> NDArray[np.float64]:
+        """Angle of every raw beam relative to the heading [rad], in [0, 2 pi)."""
+        return 2 * math.pi * np.arange(self.num_beams) / self.num_beams
+
+    def output_angles(self) -> NDArray[np.float64]:
+        """Centre angle of every output value (a beam, or a sector's mean beam angle) [rad]."""
+        angles = self.beam_angles()
+        f = self.factor
+        return np.array([angles[s * f : (s + 1) * f].mean() for s in range(self.outputs)])
+
+
+def downsample_params(
+    num_beams: int, target_resolution_deg: float, *, field: str = "target_resolution_deg"
+) -> tuple[int, int]:
+    """(factor, sectors) of Code A.1's ``compute_lidar_downsample_params``, eqs. 3.12-3.14.
+
+    Raises ``ValueError`` when the target resolution is finer than the sensor's ``360 / num_beams``
+    or coarser than a full turn.
+    """
+    if not isinstance(num_beams, int | np.integer) or num_beams < 1:
+        raise ValueError(f"num_beams must be an integer >= 1; got {num_beams!r}")
+    initial = 360.0 / num_beams
+    ok = isinstance(target_resolution_deg, int | float) and math.isfinite(target_resolution_deg)
+    if not ok or not initial * (1 - 1e-9) <= target_resolution_deg <= 360.0:
+        raise ValueError(
+            f"{field} must be in [{initial:g}, 360] deg (not finer than the sensor's resolution 360 / {num_beams} "
+            f"beams); got {target_resolution_deg!r}"
+        )
+    factor = max(1, math.ceil(target_resolution_deg / initial - 1e-9))
+    return factor, -(-num_beams // factor)
+
+
+def downsample(scan: NDArray[np.floating], target_resolution_deg: float, max_range: float) -> NDArray[np.float32]:
+    """Code A.1's ``preprocess_lidar_data_by_resolution`` for one scan or a batch ``(..., num_beams)``."""
+    scan = np.asarray(scan, np.float32)
+    factor, sectors = downsample_params(scan.shape[-1], target_resolution_deg)
+    flat = np.ascontiguousarray(scan.reshape(-1, scan.shape[-1]))
+    out = np.empty((flat.shape[0], sectors), np.float32)
+    min_pool(flat, factor, float(max_range), out)
+    return out.reshape(*scan.shape[:-1], sectors)
+
+
+@batch_kernel("scan", min_parallel=256)
+def min_pool(scan: NDArray[np.float32], factor: int, max_range: float, out: NDArray[np.float32]) -> None:
+    """``out[k, s]``: min of ``scan[k, s*factor:(s+1)*factor]`` clipped to ``max_range``, -1 = no hit."""
+    beams = scan.shape[1]
+    for k in nb.prange(scan.shape[0]):
+        for s in range(out.shape[1]):
+            best = max_range
+            for j in range(s * factor, min((s + 1) * factor, beams)):
+                d = scan[k, j]
+                if d >= 0.0 and d < best:  # -1 (no hit) never wins the minimum
+                    best = d
+            out[k, s] = best if best < max_range else NO_HIT
+
+
+@batch_kernel("x", min_parallel=16)
+def cast_rays(
+    grids: NDArray[np.uint8],
+    world: NDArray[np.int64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    theta: NDArray[np.float64],
+    cos_beam: NDArray[np.float64],
+    sin_beam: NDArray[np.float64],
+    max_range: float,
+    x0: float,
+    y0: float,
+    resolution: float,
+    out: NDArray[np.float32],
+) -> None:
+    """Ranges ``out[k, j]`` [m] of beam j of robot k on ``grids[world[k]]``; -1 where nothing is hit.
+
+    Beam j points at ``theta[k] + beam_j`` (its cos/sin relative to the heading are given). Cells
+    outside the grid are free; a robot whose own cell is occupied reads 0 on every beam.
+    """
+    ny, nx = grids.shape[1], grids.shape[2]
+    reach = max_range / resolution  # [cells]
+    for k in nb.prange(x.shape[0]):
+        g = grids[world[k]]
+        px = (x[k] - x0) / resolution
+        py = (y[k] - y0) / resolution
+        ct, st = math.cos(theta[k]), math.sin(theta[k])
+        ix0 = math.floor(px)
+        iy0 = math.floor(py)
+        inside = 0 <= ix0 < nx and 0 <= iy0 < ny
+        for j in range(cos_beam.shape[0]):
+            if inside and g[iy0, ix0] != 0:
+                out[k, j] = 0.0
+                continue
+            dx = ct * cos_beam[j] - st * sin_beam[j]
+            dy = st * cos_beam[j] + ct * sin_beam[j]
+            ix, iy = ix0, iy0
+            if dx > 0.0:
+                step_x, t_max_x, t_delta_x = 1, (ix + 1 - px) / dx, 1.0 / dx
+            elif dx < 0.0:
+                step_x, t_max_x, t_delta_x = -1, (ix - px) / dx, -1.0 / dx
+            else:
+                step_x, t_max_x, t_delta_x = 0, math.inf, math.inf
+            if dy > 0.0:
+                step_y, t_max_y, t_delta_y = 1, (iy + 1 - py) / dy, 1.0 / dy
+            elif dy < 0.0:
+                step_y, t_max_y, t_delta_y = -1, (iy - py) / dy, -1.0 / dy
+            else:
+                step_y, t_max_y, t_delta_y = 0, math.inf, math.inf
+            hit = NO_HIT
+            while True:
+                if t_max_x < t_max_y:
+                    t = t_max_x
+                    ix += step_x
+                    t_max_x += t_delta_x
+                else:
+                    t = t_max_y
+                    iy += step_y
+                    t_max_y += t_delta_y
+                if t > reach or ix < 0 or ix >= nx or iy < 0 or iy >= ny:
+                    break  # beyond the range, or off the grid where nothing stands
+                if g[iy, ix] != 0:
+                    hit = t * resolution
+                    break
+            out[k, j] = hit

@@ -1,0 +1,351 @@
+"""navrl/LidarNav-v0 (seed 002): API conformance, kinematics, rewards, lidar against shapely, down-sampling, seeding."""
+
+import math
+import pickle
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import shapely
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import navrl
+from navrl.core.single import SingleEnv
+from navrl.envs.lidar_nav import SCENARIOS, LidarNavEnv
+from navrl.robots.unicycle import clip_to_bounds, unicycle_step
+from navrl.sensors.lidar2d import Lidar2DConfig, cast_rays, downsample, downsample_params
+from navrl.worlds.occupancy import OccupancyWorldConfig, obstacle_cells, rasterize, rects_m
+
+ENV_ID = "navrl/LidarNav-v0"
+
+
+# ---------------------------------------------------------------------- API conformance
+@pytest.mark.parametrize("scenario", list(SCENARIOS))
+def test_gymnasium_check_env_and_render(scenario):
+    env = gym.make(ENV_ID, scenario=scenario, render_mode="rgb_array")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", category=UserWarning)
+        gym_check_env(env.unwrapped, skip_render_check=False)
+    env.reset(seed=1)
+    frame = env.unwrapped.render()
+    assert frame.shape == (480, 480, 3) and frame.dtype == np.uint8
+    red = (frame[..., 0] > 200) & (frame[..., 1] < 60)
+    assert red.sum() > 50  # the beams are drawn
+
+
+def test_scenarios_set_beams_and_obstacles():
+    expected = {"no-obstacles": (10, 0), "range-15": (10, 15), "lidar-15": (10 * 10, 15), "lidar-15-down-10": (10, 15)}
+    for scenario, (columns, obstacles) in expected.items():
+        env = LidarNavEnv(scenario=scenario)
+        assert env.single_observation_space.shape == (5 + columns,)
+        assert env.config.world.obstacles == obstacles
+        obs, _ = env.reset(seed=0)
+        assert obs.shape == (1, 5 + columns)
+        assert int(env.grids.sum() > 0) == int(obstacles > 0)
+    assert LidarNavEnv(scenario="lidar-15-down-10").config.lidar.num_beams == 100
+
+
+def test_sb3_check_env():
+    sb3_check_env(gym.make(ENV_ID, scenario="range-15"), warn=False)
+
+
+def _rollout(env, actions, copy_at=None):
+    obs, _ = env.reset(seed=7)
+    out, clone = [obs], None
+    for t, a in enumerate(actions):
+        if t == copy_at:
+            clone = pickle.loads(pickle.dumps(env))
+        obs, r, term, trunc, _ = env.step(a)
+        out.append((obs, r, term, trunc))
+        if term or trunc:
+            obs, _ = env.reset()
+            out.append(obs)
+    return out, clone
+
+
+def test_same_seed_same_rollout_and_pickle_round_trip():
+    space = gym.make(ENV_ID).action_space
+    space.seed(3)
+    actions = [space.sample() for _ in range(150)]
+    kwargs = {"max_episode_steps": 40}
+    first, clone = _rollout(gym.make(ENV_ID, **kwargs), actions, copy_at=60)
+    second, _ = _rollout(gym.make(ENV_ID, **kwargs), actions)
+    assert len(first) == len(second) > len(actions)  # some episodes ended
+    for a, b in zip(first, second, strict=True):
+        if isinstance(a, tuple):
+            np.testing.assert_array_equal(a[0], b[0])
+            assert a[1:] == b[1:]
+        else:
+            np.testing.assert_array_equal(a, b)
+    original = gym.make(ENV_ID, **kwargs)
+    original.reset(seed=7)
+    for a in actions[:60]:
+        _, _, term, trunc, _ = original.step(a)
+        if term or trunc:
+            original.reset()
+    for a in actions[60:]:
+        o1, r1, te1, tr1, _ = original.step(a)
+        o2, r2, te2, tr2, _ = clone.step(a)
+        np.testing.assert_array_equal(o1, o2)
+        assert (r1, te1, tr1) == (r2, te2, tr2)
+        if te1 or tr1:
+            np.testing.assert_array_equal(original.reset()[0], clone.reset()[0])
+
+
+def test_row_i_of_a_batch_is_a_single_env_seeded_s_plus_i():
+    n, seed, steps = 4, 11, 120
+    options = {"scenario": "range-15", "max_episode_steps": 25}
+    batch = LidarNavEnv(num_envs=n, **options)
+    singles = [SingleEnv(LidarNavEnv(num_envs=1, **options)) for _ in range(n)]
+    rng = np.random.default_rng(0)
+    actions = np.stack([rng.uniform(0, 1, (steps, n)), rng.uniform(-1, 1, (steps, n))], -1).astype(np.float32)
+    b_obs, _ = batch.reset(seed=seed)
+    s_obs = [env.reset(seed=seed + i)[0] for i, env in enumerate(singles)]
+    ended = 0
+    for t in range(steps):
+        for i in range(n):
+            np.testing.assert_array_equal(b_obs[i], s_obs[i])
+        b_obs, b_r, b_term, b_trunc, b_info = batch.step(actions[t])
+        for i, env in enumerate(singles):
+            obs, r, term, trunc, info = env.step(actions[t, i])
+            assert (r, term, trunc) == (b_r[i], b_term[i], b_trunc[i]), (t, i)
+            if term or trunc:
+                ended += 1
+                np.testing.assert_array_equal(b_info["final_obs"][i], obs)
+                assert b_info["final_info"]["outcome"][i] == info["outcome"]
+                obs, _ = env.reset()
+            s_obs[i] = obs
+    assert ended >= n * (steps // 25)
+
+
+def test_vector_and_sb3_faces():
+    env = navrl.make_vec(ENV_ID, num_envs=3, scenario="lidar-15-down-10")
+    assert isinstance(env, LidarNavEnv)
+    assert env.metadata["autoreset_mode"] == gym.vector.AutoresetMode.SAME_STEP
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (3, 15) and env.observation_space.contains(obs)
+    venv = navrl.make_sb3_vec(ENV_ID, num_envs=8, scenario="range-15", max_episode_steps=20)
+    venv.seed(5)
+    venv.reset()
+    seen = 0
+    for _ in range(21):
+        obs, rewards, dones, infos = venv.step(np.tile(np.array([[1.0, 0.3]], np.float32), (8, 1)))
+        assert rewards.dtype == np.float32 and obs.shape == (8, 15)
+        for i in np.flatnonzero(dones):
+            seen += 1
+            assert infos[i]["terminal_observation"].shape == (15,)
+            assert infos[i]["outcome"] in ("success", "collision", "out_of_bounds", "timeout")
+            assert infos[i]["TimeLimit.truncated"] == (infos[i]["outcome"] == "timeout")
+    assert seen >= 8
+
+
+# ---------------------------------------------------------------------- kinematics (eqs. 3.3-3.7)
+def test_unicycle_turns_first_then_moves_along_the_new_heading():
+    x, y, theta = unicycle_step(
+        np.array([1.0]), np.array([2.0]), np.array([0.5]), np.array([0.8]), np.array([-1.0]), 0.25
+    )
+    th = 0.5 - 0.25
+    assert theta[0] == pytest.approx(th)
+    assert x[0] == pytest.approx(1.0 + 0.8 * math.cos(th) * 0.25)
+    assert y[0] == pytest.approx(2.0 + 0.8 * math.sin(th) * 0.25)
+    _, _, wrapped = unicycle_step(
+        np.zeros(2), np.zeros(2), np.array([3.1, -3.1]), np.zeros(2), np.array([1.0, -1.0]), 0.1
+    )
+    np.testing.assert_allclose(wrapped, [3.2 - 2 * math.pi, -3.2 + 2 * math.pi])
+    assert np.all((wrapped >= -math.pi) & (wrapped < math.pi))
+    cx, cy, inside = clip_to_bounds(np.array([29.9, 0.0]), np.array([0.0, -31.0]), (-30, -30, 30, 30), 0.2)
+    np.testing.assert_allclose(cx, [29.8, 0.0])
+    np.testing.assert_allclose(cy, [0.0, -29.8])
+    assert not inside.any()
+
+
+def test_env_step_follows_the_kinematics_and_reports_the_command():
+    env = LidarNavEnv(scenario="no-obstacles", vehicle={"step_duration_s": 0.5})
+    env.reset(seed=0, options={"start": (-15.0, 5.0, 1.0)})
+    obs, *_ = env.step(np.array([[0.6, 0.4]], np.float32))
+    th = 1.0 + 0.4 * 0.5
+    np.testing.assert_allclose(obs[0, :5], [-15 + 0.6 * math.cos(th) * 0.5, 5 + 0.6 * math.sin(th) * 0.5, th, 0.6, 0.4],
+                               rtol=1e-6)  # fmt: skip
+
+
+# ---------------------------------------------------------------------- rewards and episode ends (3.1.2)
+def _run(env, start, action, steps):
+    env.reset(seed=0, options={"start": start, "world": 3})
+    total = []
+    for _ in range(steps):
+        _obs, r, term, trunc, info = env.step(np.array([action], np.float32))
+        total.append(float(r[0]))
+        if term[0] or trunc[0]:
+            return total, term[0], trunc[0], info["final_info"]
+    raise AssertionError("episode did not end")
+
+
+def test_reward_on_success_out_of_bounds_and_timeout():
+    env = LidarNavEnv(scenario="no-obstacles")
+    rewards, term, _, final = _run(env, (1.5, 0.0, math.pi), (1.0, 0.0), 5)
+    assert rewards == [-1.0, -1.0, 99.0] and term and final["outcome"][0] == "success" and final["is_success"][0]
+    rewards, term, _, final = _run(env, (29.5, 0.0, 0.0), (1.0, 0.0), 5)
+    assert rewards == [-1.0, -51.0] and term and final["outcome"][0] == "out_of_bounds"
+    assert final["final_pose"][0, 0] == pytest.approx(29.8)  # clipped back onto the map (eq. 3.6)
+    env = LidarNavEnv(scenario="no-obstacles", max_episode_steps=3)
+    rewards, term, trunc, final = _run(env, (15.0, 0.0, 0.0), (0.0, 0.0), 5)
+    assert rewards == [-1.0, -1.0, -51.0] and trunc and not term and final["outcome"][0] == "timeout"
+    assert final["episode_return"][0] == pytest.approx(-53.0)
+
+
+def test_reward_on_collision_and_its_terms():
+    env = LidarNavEnv(scenario="lidar-15")
+    env.reset(seed=0, options={"world": 3})
+    for ix0, iy0, _, iy1 in env.obstacles[0]:
+        x, y = ix0 * 0.5 - 30 - 0.5, (iy0 + iy1) * 0.25 - 30
+        if env._free(np.array([0]), np.array([x]), np.array([y]))[0] and math.hypot(x, y) > 3:
+            break
+    env.reset(seed=0, options={"world": 3, "start": (x, y, 0.0)})
+    _, r, term, _, info = env.step(np.array([[1.0, 0.0]], np.float32))  # 0.3 m from the face: clear
+    assert r[0] == -1.0 and not term[0]
+    _, r, term, _, info = env.step(np.array([[1.0, 0.0]], np.float32))  # 0.1 m: the 0.2 m disc touches
+    assert r[0] == -101.0 and term[0] and info["final_info"]["outcome"][0] == "collision"
+    assert env.reward_terms["collision"][0] == -100.0 and env.reward_terms["step"][0] == -1.0
+
+
+def test_starts_keep_the_paddings_and_worlds_are_fixed_by_id():
+    env = LidarNavEnv(num_envs=256)
+    env.reset(seed=4)
+    xy = env.pose[:, :2]
+    assert np.all(np.abs(xy) <= 27.0) and np.all(np.hypot(*xy.T) >= 10.0)
+    assert env._free(env._rows, xy[:, 0].copy(), xy[:, 1].copy()).all()
+    assert len(set(env.world_id.tolist())) == 256
+    world = OccupancyWorldConfig()
+    a, b = obstacle_cells(world, 12, (0.0, 0.0)), obstacle_cells(world, 12, (0.0, 0.0))
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, obstacle_cells(world, 13, (0.0, 0.0)))
+    rects = rects_m(world, a)
+    dx = np.maximum(np.maximum(rects[:, 0], 0), -rects[:, 2])
+    dy = np.maximum(np.maximum(rects[:, 1], 0), -rects[:, 3])
+    assert np.all(np.hypot(dx, dy) >= world.clear_radius_m)  # every world leaves the goal free
+    sides = rects[:, 2:] - rects[:, :2]
+    assert np.all((sides >= 1.0) & (sides <= 4.0))
+
+
+# ---------------------------------------------------------------------- lidar against exact geometry
+WORLD = OccupancyWorldConfig()
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    world_id=st.integers(0, 10_000),
+    which=st.integers(0, 14),
+    offset=st.tuples(st.floats(-5, 5), st.floats(-5, 5)),
+    theta=st.floats(-math.pi, math.pi, exclude_max=True),
+    beams=st.sampled_from([10, 100, 37]),
+)
+def test_lidar_matches_exact_ray_rectangle_intersection(world_id, which, offset, theta, beams):
+    cells = obstacle_cells(WORLD, world_id, (0.0, 0.0))
+    rects = rects_m(WORLD, cells)
+    x = float(np.clip(0.5 * (rects[which, 0] + rects[which, 2]) + offset[0], -29.9, 29.9))
+    y = float(np.clip(0.5 * (rects[which, 1] + rects[which, 3]) + offset[1], -29.9, 29.9))
+    for v in (x, y):  # a ray along a cell boundary grazes rectangles: a tie of zero measure
+        assume(abs(v / 0.5 - round(v / 0.5)) > 1e-6)
+    union = shapely.union_all([shapely.box(*r) for r in rects])
+    assume(not union.contains(shapely.Point(x, y)))
+    grids = np.zeros((1, *WORLD.shape), np.uint8)
+    rasterize(grids, np.array([0]), cells[None])
+    lidar = Lidar2DConfig(num_beams=beams)
+    angles = lidar.beam_angles()
+    out = np.empty((1, beams), np.float32)
+    cast_rays(grids, np.array([0]), np.array([x]), np.array([y]), np.array([theta]), np.cos(angles), np.sin(angles),
+              5.0, -30.0, -30.0, 0.5, out)  # fmt: skip
+    origin = shapely.Point(x, y)
+    for j, alpha in enumerate(angles):
+        end = (x + 5.0 * math.cos(theta + alpha), y + 5.0 * math.sin(theta + alpha))
+        hit = union.intersection(shapely.LineString([(x, y), end]))
+        expected = -1.0 if hit.is_empty else origin.distance(hit)
+        assume(abs(expected - 5.0) > 1e-6)  # exactly at the range limit
+        assert (out[0, j] == -1.0) == (expected == -1.0), (j, out[0, j], expected)
+        # Obstacles lie on cell boundaries, so the traversal is exact (the issue asks for half a cell).
+        assert abs(out[0, j] - expected) < 1e-4, (j, out[0, j], expected)
+        assert out[0, j] <= 5.0
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), steps=st.integers(1, 30))
+def test_observed_ranges_stay_within_the_lidar_limits(seed, steps):
+    env = LidarNavEnv(num_envs=4)
+    obs, _ = env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    for _ in range(steps):
+        a = np.stack([rng.uniform(0, 1, 4), rng.uniform(-1, 1, 4)], 1).astype(np.float32)
+        obs, *_ = env.step(a)
+    lidar = obs[:, 5:]
+    assert np.all((lidar == -1.0) | ((lidar >= 0.0) & (lidar <= 5.0)))
+    assert env.observation_space.contains(obs)
+
+
+# ---------------------------------------------------------------------- down-sampling (3.1.6, Code A.1)
+def test_downsample_params_follow_code_a1():
+    assert downsample_params(100, 36.0) == (10, 10)
+    assert downsample_params(100, 3.6) == (1, 100)
+    assert downsample_params(100, 50.0) == (14, 8)  # ceil(50 / 3.6) = 14, ceil(100 / 14) = 8
+    assert downsample_params(10, 360.0) == (10, 1)
+    with pytest.raises(ValueError, match=r"not finer than the sensor's resolution 360 / 100"):
+        downsample_params(100, 1.0)
+    with pytest.raises(ValueError, match="must be in"):
+        downsample_params(100, float("nan"))
+    with pytest.raises(ValueError, match="downsample_resolution_deg"):
+        Lidar2DConfig(num_beams=10, downsample_resolution_deg=10.0)
+
+
+def test_downsample_min_pools_with_minus_one_as_no_hit():
+    scan = np.array([-1, 3.0, 2.5, -1, -1, -1, 4.0, 7.0, -1, 0.4, 6.0, 5.0], np.float32)  # 12 beams, 30 deg
+    out = downsample(scan, 90.0, max_range=5.0)  # factor 3: 4 sectors
+    np.testing.assert_array_equal(out, np.float32([2.5, -1.0, 4.0, 0.4]))
+    out = downsample(scan, 150.0, max_range=5.0)  # factor 5: sectors of 5, 5 and 2 beams
+    np.testing.assert_array_equal(out, np.float32([2.5, 0.4, -1.0]))  # last sector: 6 and 5 reach max range -> no hit
+    batch = downsample(np.stack([scan, np.full(12, -1, np.float32)]), 90.0, 5.0)
+    np.testing.assert_array_equal(batch[1], [-1, -1, -1, -1])
+
+
+def test_env_downsampled_scan_is_the_pooled_raw_scan():
+    env = LidarNavEnv(num_envs=64, scenario="lidar-15-down-10")
+    obs, _ = env.reset(seed=2)
+    for _ in range(5):
+        obs, *_ = env.step(np.tile(np.array([[0.5, 0.2]], np.float32), (64, 1)))
+    np.testing.assert_array_equal(obs[:, 5:], downsample(env.ranges, 36.0, 5.0))
+    assert (obs[:, 5:] > 0).any()  # some robots see obstacles
+    np.testing.assert_allclose(env.planner_info()["lidar_angles"], np.radians(16.2 + 36 * np.arange(10)))
+
+
+# ---------------------------------------------------------------------- bad input
+def test_bad_configuration_and_input_fail_with_the_field_named():
+    with pytest.raises(ValueError, match="scenario must be one of"):
+        LidarNavEnv(scenario="lidar-9")
+    with pytest.raises(ValueError, match=r"LidarNavConfig\.sensing must be one of"):
+        LidarNavEnv(sensing="sonar")
+    with pytest.raises(ValueError, match=r"OccupancyWorldConfig.obstacles must be an integer in \[0, 200\]; got -1"):
+        LidarNavEnv(world={"obstacles": -1})
+    with pytest.raises(ValueError, match=r"UnicycleConfig\.radius_m"):
+        LidarNavEnv(vehicle={"radius_m": 0.0})
+    with pytest.raises(ValueError, match=r"Lidar2DConfig\.num_beams"):
+        LidarNavEnv(sensing="custom", lidar={"num_beams": 0})
+    with pytest.raises(ValueError, match="whole number"):
+        OccupancyWorldConfig(resolution_m=0.7)
+    with pytest.raises(ValueError, match="has no field 'beams'"):
+        LidarNavEnv(lidar={"beams": 3})
+    env = LidarNavEnv(num_envs=2)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"actions must have shape \(2, 2\)"):
+        env.step(np.zeros(2, np.float32))
+    with pytest.raises(ValueError, match="outside the action space"):
+        env.step(np.array([[2.0, 0.0], [0.0, 0.0]], np.float32))
+    with pytest.raises(ValueError, match="is off the map or on an obstacle"):
+        env.reset(options={"start": (40.0, 0.0, 0.0)})
+    with pytest.raises(ValueError, match="goal_xy"):
+        env.reset(options={"goal": (5.0, 5.0)})
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(options={"obstacles": 3})
+    custom = LidarNavEnv(sensing="custom", lidar={"num_beams": 24, "downsample_resolution_deg": 45.0})
+    assert custom.single_observation_space.shape == (5 + 8,)
