@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-ENV_IDS = ("navrl/RoughTerrain-v0", "navrl/LidarNav-v0")
+ENV_IDS = ("navrl/RoughTerrain-v0", "navrl/Moose-v0", "navrl/LidarNav-v0")
 
 
 def register_envs() -> None:
@@ -14,6 +14,13 @@ def register_envs() -> None:
             entry_point="navrl.envs.rough_terrain:make_single",
             vector_entry_point="navrl.envs.rough_terrain:RoughTerrainEnv",
             max_episode_steps=1500,
+        )
+    if "navrl/Moose-v0" not in gym.registry:
+        gym.register(
+            id="navrl/Moose-v0",
+            entry_point="navrl.envs.moose:make_single",
+            vector_entry_point="navrl.envs.moose:MooseEnv",
+            max_episode_steps=1500,  # 600 s of 0.4 s steps (seed 003's timeout)
         )
     if "navrl/LidarNav-v0" not in gym.registry:
         gym.register(

@@ -13,7 +13,9 @@ neighbours, diagonal steps cost sqrt(2) times an axial one; ``f(n) = g(n) + h(n)
   (half the step lies in each cell), so a step costs at least its length and ``lambda = 1``
   makes the Euclidean heuristic admissible and consistent: the path is optimal.
 * :class:`AStar`: the policy. It plans on the whole map (privileged) and follows the path with
-  the vehicle's three discrete actions (pure pursuit).
+  the vehicle's three discrete actions (pure pursuit), or with wheel speeds ``[v_left, v_right]``
+  on a differential drive (``info["drive"] == "differential"``, ``navrl/Moose-v0``), where it
+  uses :data:`DRIVE_CONFIG` unless given another.
 """
 
 from __future__ import annotations
@@ -83,6 +85,20 @@ class AStarConfig:
         check_range(f"{name}.lookahead_m", self.lookahead_m, 0.0, 100.0, low_open=True)
         check_range(f"{name}.replan_distance_m", self.replan_distance_m, 0.0, 100.0, low_open=True)
         check_range(f"{name}.heading_tolerance_deg", self.heading_tolerance_deg, 0.0, 180.0, low_open=True)
+
+
+DRIVE_CONFIG = AStarConfig(
+    max_slope_deg=20.0,
+    grid_stride=1,
+    lookahead_m=3.0,
+    replan_distance_m=2.0,
+    heading_tolerance_deg=45.0,
+)
+"""A* on ``navrl/Moose-v0`` (1 m cells, a 1.6 m x 1.1 m robot that cannot climb 30 deg and tips over
+at 35 deg of roll): every grid point, impassable beyond 20 deg (the robot's tilt is the slope over
+its footprint, and it cuts corners), pursuit 3 m ahead, re-planning 2 m off the path; it rotates in
+place while the pursuit point is more than 45 deg off its heading, else drives at full speed and
+steers (see :meth:`AStar.act`)."""
 
 
 def cost_grid(heights: ArrayLike, cell_m: float, config: AStarConfig | None = None) -> NDArray[np.float32]:
@@ -390,6 +406,22 @@ def _label(passable: NDArray[np.bool_], labels: NDArray[np.int32], queue: NDArra
     return count
 
 
+def _wheel_commands(error: NDArray[np.float64], tolerance: float, vehicle: Any) -> NDArray[np.float32]:
+    """[v_left, v_right] that turn a differential drive by ``error`` [rad] towards its pursuit point.
+
+    Beyond ``tolerance`` it rotates in place by the error (capped at the top yaw rate); within it,
+    it drives at full speed and steers half the error away per step (no overshoot). Commands are
+    scaled so that neither exceeds 1.
+    """
+    per_step = 2.0 * vehicle.max_wheel_speed_mps / vehicle.track_m * vehicle.step_duration_s
+    in_place = np.abs(error) > tolerance
+    turn = np.clip(np.where(in_place, error, 0.5 * error) / per_step, -1.0, 1.0)
+    forward = np.where(in_place, 0.0, 1.0)
+    left, right = forward - turn, forward + turn
+    peak = np.maximum(1.0, np.maximum(np.abs(left), np.abs(right)))
+    return np.stack([left / peak, right / peak], axis=1).astype(np.float32)
+
+
 def passable_components(
     cost: NDArray[np.float32], impassable_cost: float
 ) -> tuple[NDArray[np.int32], NDArray[np.int64]]:
@@ -441,10 +473,16 @@ class AStar:
     privileged = True
     """Sees the whole map: reports mark its results "(full map)"."""
 
-    def __init__(self, config: AStarConfig | None = None) -> None:
-        if config is not None and not isinstance(config, AStarConfig):
-            raise ValueError(f"AStar config must be an AStarConfig or None; got {config!r}")
-        self.config = config or AStarConfig()
+    def __init__(self, config: AStarConfig | None = None, drive_config: AStarConfig | None = None) -> None:
+        for what, value in (("config", config), ("drive_config", drive_config)):
+            if value is not None and not isinstance(value, AStarConfig):
+                raise ValueError(f"AStar {what} must be an AStarConfig or None; got {value!r}")
+        self.grid_config = config or AStarConfig()
+        """Config for the discrete grid-yaw vehicle."""
+        self.drive_config = drive_config or DRIVE_CONFIG
+        """Config for a differential drive (``info["drive"] == "differential"``)."""
+        self.config = self.grid_config
+        """The config in use (the one of the last call's robot)."""
         self._worlds: OrderedDict[tuple[int, tuple[int, ...], int], _World] = OrderedDict()
         self._workspaces: dict[tuple[int, int], AStarWorkspace] = {}
         self._paths: list[NDArray[np.float64] | None] = []
@@ -459,9 +497,16 @@ class AStar:
         self.expanded = 0
 
     # ------------------------------------------------------------------ policy
-    def act(self, obs: Any, info: Any = None) -> NDArray[np.int64]:
+    def act(self, obs: Any, info: Any = None) -> NDArray[Any]:
+        """Discrete actions (N,) for the grid-yaw vehicle; wheel commands (N, 2) on a differential drive."""
         if not isinstance(info, dict) or "heights" not in info:
             raise ValueError("AStar.act needs info=env.planner_info() (pose, goal, heights, ...); got none")
+        continuous = info.get("drive") == "differential"
+        config = self.drive_config if continuous else self.grid_config
+        if config is not self.config:  # cost grids and plans depend on the config
+            self.config = config
+            self._worlds.clear()
+            self._paths = []
         pose = np.asarray(info["pose"], np.float64)
         goal = np.asarray(info["goal"], np.float64)
         n = len(pose)
@@ -482,12 +527,16 @@ class AStar:
         bearing = np.arctan2(target[:, 1] - pose[:, 1], target[:, 0] - pose[:, 0])
         error = wrap_angle(bearing - pose[:, 2])
         tol = math.radians(self.config.heading_tolerance_deg)
+        if continuous:
+            return _wheel_commands(error, tol, info["vehicle"])
         return np.where(error > tol, LEFT, np.where(error < -tol, RIGHT, FORWARD)).astype(np.int64)
 
     # ------------------------------------------------------------------ planning
     def world_for(self, info: dict[str, Any], row: int) -> _World:
         """Cost grid and safe regions of row ``row``'s world, computed on first use and cached."""
         heights = info["heights"][int(info["world"][row])]
+        if "height_scale" in info and float(info["height_scale"][row]) != 1.0:  # a curriculum's gentler world
+            heights = heights * np.float32(info["height_scale"][row])
         # world ids repeat across envs with other pool seeds or terrain configs: add a fingerprint
         probe = heights[::_FINGERPRINT_STEP, ::_FINGERPRINT_STEP]
         key = (int(info["world_id"][row]), heights.shape, hash(probe.tobytes()))

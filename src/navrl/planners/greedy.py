@@ -1,10 +1,12 @@
-"""Rule-based greedy controller (seed 003, section III-B), adapted to the discrete grid-yaw vehicle.
+"""Rule-based greedy controller (seed 003, section III-B), for the grid-yaw vehicle and the Moose.
 
 Seed 003's Moose robot turns in place while its heading is more than 1 deg off the goal and
 otherwise drives forward; when pitch or roll passes an inclination threshold it "induces rotation
 in the direction opposite to the tilt" (recovery manoeuvre); when successive GPS positions show
 little displacement over a window it performs a "rotational escape routine" (stuck detection).
-:class:`Greedy` implements the three rules for the three actions of seed 000's vehicle.
+:class:`Greedy` implements the three rules for the three actions of seed 000's vehicle and, when
+the env says its robot is a differential drive (``info["drive"] == "differential"``,
+``navrl/Moose-v0``), for continuous wheel speeds ``[v_left, v_right]``.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from numpy.typing import NDArray
 from navrl.core.config import build, check_choice, check_range
 from navrl.planners.potential_field import zero_range_state
 from navrl.robots.grid_yaw import FORWARD, LEFT, RIGHT
+from navrl.sensors.goal import goal_bearing
 
 RECOVERY_RULES = ("away_from_uphill", "level")
 
@@ -56,7 +59,21 @@ class GreedyConfig:
     opposite to the tilt) or "level" (the turn that tilts the footprint less on the local plane)."""
     turn_step_deg: float = 15.0
     """Yaw change of one turn action [deg], in (0, 180]; must match the vehicle's
-    ``GridYawVehicleConfig.turn_step_deg`` (used by ``recovery="level"``)."""
+    ``GridYawVehicleConfig.turn_step_deg`` (used by ``recovery="level"``). On a differential drive
+    every recovery and escape turn rotates in place by this much per step."""
+    drive_heading_threshold_deg: float = 1.0
+    """Differential drive: rotate in place while |angle to goal| exceeds this [deg], in [0, 180)
+    (seed 003: 0.01745 rad). Turns are proportional (the step's rotation is the error, capped at
+    the robot's top yaw rate), so the threshold does not cause oscillation."""
+    drive_inclination_threshold_deg: float = 30.0
+    """Differential drive: recovery when |roll| or |pitch| exceeds this [deg], in (0, 90]
+    (the Moose tips over at 35 deg of roll, 40 deg of pitch and cannot climb 30 deg)."""
+    drive_stuck_window: int = 10
+    """Differential drive: ``stuck_window`` [steps] in [1, 1000] (10 steps are 4 s on the Moose, well
+    inside seed 003's 10 s stuck termination, so the escape starts before the env gives up)."""
+    drive_forward: float = 1.0
+    """Differential drive: the constant wheel command when driving forward, in (0, 1] (seed 003:
+    "proceeds forward with a constant velocity")."""
 
     def __post_init__(self) -> None:
         name = type(self).__name__
@@ -68,6 +85,12 @@ class GreedyConfig:
         _check_int(f"{name}.escape_forward_steps", self.escape_forward_steps, 0, 1000)
         check_choice(f"{name}.recovery", self.recovery, RECOVERY_RULES)
         check_range(f"{name}.turn_step_deg", self.turn_step_deg, 0.0, 180.0, low_open=True)
+        check_range(f"{name}.drive_heading_threshold_deg", self.drive_heading_threshold_deg, 0.0, 180.0, high_open=True)
+        check_range(
+            f"{name}.drive_inclination_threshold_deg", self.drive_inclination_threshold_deg, 0.0, 90.0, low_open=True
+        )
+        _check_int(f"{name}.drive_stuck_window", self.drive_stuck_window, 1, 1000)
+        check_range(f"{name}.drive_forward", self.drive_forward, 0.0, 1.0, low_open=True)
 
 
 class Greedy:
@@ -148,12 +171,22 @@ class Greedy:
         self.escapes = np.zeros(n, np.int64)
         """Escapes started per row since its episode began (diagnostics)."""
 
-    def act(self, obs: Any, info: Any = None) -> NDArray[np.int64]:
-        s = zero_range_state(obs, type(self).__name__)
+    def act(self, obs: Any, info: Any = None) -> NDArray[Any]:
+        """Discrete actions (N,) for the grid-yaw vehicle; wheel commands (N, 2) on a differential drive."""
+        continuous = isinstance(info, dict) and info.get("drive") == "differential"
+        if continuous:
+            s = _drive_state(info)
+            heading_threshold = math.radians(self.config.drive_heading_threshold_deg)
+            incline = math.radians(self.config.drive_inclination_threshold_deg)
+        else:
+            s = zero_range_state(obs, type(self).__name__)
+            heading_threshold, incline = self._heading, self._incline
         n = len(s)
         xy, new = _gps(info, n)
         c = self.config
-        if n != self._n:
+        slots = int(c.drive_stuck_window if continuous else c.stuck_window) + 1
+        if n != self._n or slots != self._slots:
+            self._slots = slots
             self.reset(n)
         if new.any():
             self._count[new] = 0
@@ -178,8 +211,8 @@ class Greedy:
             self._escape_action[stuck] = np.where(level, LEFT, away[stuck])
             self.escapes[stuck] += 1
 
-        heading = np.where(bearing > self._heading, LEFT, np.where(bearing < -self._heading, RIGHT, FORWARD))
-        tilted = (np.abs(roll) > self._incline) | (np.abs(pitch) > self._incline)
+        heading = np.where(bearing > heading_threshold, LEFT, np.where(bearing < -heading_threshold, RIGHT, FORWARD))
+        tilted = (np.abs(roll) > incline) | (np.abs(pitch) > incline)
         turning = self._escape_turns > 0
         driving = ~turning & (self._escape_forward > 0)
         action = np.where(driving & ~tilted, FORWARD, heading)
@@ -188,7 +221,24 @@ class Greedy:
         self._escape_turns -= turning
         self._escape_forward -= driving
         self._count[turning | driving] = 0  # the stuck window starts when the escape is over
+        if continuous:
+            by_heading = ~turning & ~tilted & ~driving
+            return self._wheel_commands(action, by_heading, bearing, info)
         return action.astype(np.int64)
+
+    def _wheel_commands(
+        self, action: NDArray[np.int64], by_heading: NDArray[np.bool_], bearing: NDArray[np.float64], info: Any
+    ) -> NDArray[np.float32]:
+        """[v_left, v_right] for the discrete decisions: forward at ``drive_forward``; turns in place,
+        by the heading error where heading control chose them (capped at the top yaw rate), else by
+        ``turn_step_deg`` per step."""
+        v = info["vehicle"]
+        per_step = 2.0 * v.max_wheel_speed_mps / v.track_m * v.step_duration_s  # rotation at command 1 [rad]
+        angle = np.where(by_heading, np.abs(bearing), self._turn)
+        turn = np.minimum(angle / per_step, 1.0)
+        sign = np.where(action == LEFT, 1.0, np.where(action == RIGHT, -1.0, 0.0))
+        forward = np.where(action == FORWARD, self.config.drive_forward, 0.0)
+        return np.stack([forward - sign * turn, forward + sign * turn], axis=1).astype(np.float32)
 
     def _recovery_turn(
         self, roll: NDArray[np.float64], pitch: NDArray[np.float64], bearing: NDArray[np.float64]
@@ -205,6 +255,22 @@ class Greedy:
 
         left, right = tilt(self._turn), tilt(-self._turn)
         return np.where(left < right, LEFT, np.where(right < left, RIGHT, toward_goal))
+
+
+def _drive_state(info: dict[str, Any]) -> NDArray[np.float64]:
+    """Roll, pitch and angle to goal (N, 3) of a differential-drive env, from its IMU and GPS (planner_info)."""
+    try:
+        pose = np.asarray(info["pose"], np.float64)
+        goal = np.asarray(info["goal"], np.float64)
+        roll, pitch = np.asarray(info["roll"], np.float64), np.asarray(info["pitch"], np.float64)
+        info["vehicle"].max_wheel_speed_mps  # noqa: B018 (fail early without a vehicle config)
+    except (KeyError, AttributeError, TypeError):
+        raise ValueError(
+            "Greedy.act on a differential drive needs info with 'pose', 'goal', 'roll', 'pitch' and 'vehicle' "
+            "(MooseEnv.planner_info())"
+        ) from None
+    bearing = goal_bearing(pose[:, 0], pose[:, 1], pose[:, 2], goal[:, 0], goal[:, 1])
+    return np.stack([roll, pitch, bearing], axis=1)
 
 
 def _gps(info: Any, n: int) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:

@@ -1,0 +1,165 @@
+"""A differential-drive (skid-steer) robot on terrain: seed 003's six-wheeled Moose.
+
+Actions are normalised wheel-group speeds ``a = [v_left, v_right] in [-1, 1]^2`` (seed 003,
+III-D-a), scaled by ``max_wheel_speed_mps``. The motion model is kinematic, integrated in
+``substeps`` equal sub-steps of ``h = step_duration_s / substeps`` seconds:
+
+    v     = max_wheel_speed_mps * (v_left + v_right) / 2        # commanded speed along the heading [m/s]
+    omega = max_wheel_speed_mps * (v_right - v_left) / track_m  # yaw rate [rad/s], counter-clockwise
+
+Each sub-step turns by ``omega * h`` and moves along the mid-step heading. The terrain decides how
+far: with ``theta`` the incline of the straight move (``atan`` of the height change of the centre
+over the horizontal distance ``|v| h``; positive uphill, whatever the driving direction),
+
+    theta >= climb_limit_deg:   no translation (the wheels spin; the robot may still turn in place)
+    0 <= theta < climb_limit:   horizontal step = |v| h * cos(theta) * (1 - theta / climb_limit)
+    theta < 0 (downhill):       horizontal step = |v| h * cos(theta)
+
+so the robot slows linearly to a stop as the slope ahead approaches its limit and cannot climb
+past it; it never slides (a conservative simplification: on too steep ground it stays put). Its
+attitude is the wheel-contact plane of :func:`navrl.robots.grid_yaw.attitude` over the
+``length_m x width_m`` footprint (roll positive left side up, pitch positive nose down); it tips
+over when ``|roll| >= max_roll_deg`` or ``|pitch| >= max_pitch_deg`` (the env ends the episode).
+
+Every height is multiplied by a per-robot ``scale`` (1 on the real map; a curriculum uses
+gentler copies of the same worlds), which scales ``tan`` of every slope by the same factor.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+from numpy.typing import NDArray
+
+from navrl.core.config import check_range
+from navrl.core.kernels import batch_kernel
+from navrl.robots.grid_yaw import attitude
+from navrl.worlds.terrain import bilinear_at
+
+_TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class DiffDriveConfig:
+    """Geometry, speed and limits of the skid-steer robot (defaults: a Clearpath Moose-sized UGV)."""
+
+    max_wheel_speed_mps: float = 1.2
+    """Wheel speed at ``|a| = 1`` [m/s], in (0, 20]; the robot's top speed on level ground."""
+    track_m: float = 1.1
+    """Distance between the left and right wheel groups [m], in (0, 20]."""
+    length_m: float = 1.6
+    """Front-to-rear wheel contact distance (attitude footprint) [m], in (0, 20]."""
+    width_m: float = 1.1
+    """Left-to-right wheel contact distance (attitude footprint) [m], in (0, 20]."""
+    climb_limit_deg: float = 30.0
+    """Steepest incline it can drive up [deg], in (0, 90); it slows linearly towards it."""
+    max_roll_deg: float = 35.0
+    """It tips over at this |roll| [deg], in (0, 90]."""
+    max_pitch_deg: float = 40.0
+    """It tips over at this |pitch| [deg], in (0, 90]."""
+    step_duration_s: float = 0.4
+    """Simulated time of one action (control period) [s], in (0, 10]; 600 s are 1,500 steps."""
+    substeps: int = 2
+    """Integration sub-steps per action, in [1, 100]."""
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        check_range(f"{name}.max_wheel_speed_mps", self.max_wheel_speed_mps, 0.0, 20.0, low_open=True)
+        for f in ("track_m", "length_m", "width_m"):
+            check_range(f"{name}.{f}", getattr(self, f), 0.0, 20.0, low_open=True)
+        check_range(f"{name}.climb_limit_deg", self.climb_limit_deg, 0.0, 90.0, low_open=True, high_open=True)
+        check_range(f"{name}.max_roll_deg", self.max_roll_deg, 0.0, 90.0, low_open=True)
+        check_range(f"{name}.max_pitch_deg", self.max_pitch_deg, 0.0, 90.0, low_open=True)
+        check_range(f"{name}.step_duration_s", self.step_duration_s, 0.0, 10.0, low_open=True)
+        if not isinstance(self.substeps, int | np.integer) or isinstance(self.substeps, bool):
+            raise ValueError(f"{name}.substeps must be an integer in [1, 100]; got {self.substeps!r}")
+        check_range(f"{name}.substeps", int(self.substeps), 1, 100)
+
+    @property
+    def radius_m(self) -> float:
+        """Half diagonal of the footprint: the robot is on the map while its centre is this far inside."""
+        return 0.5 * math.hypot(self.length_m, self.width_m)
+
+
+@batch_kernel(rows_arg="x")
+def drive(
+    stack: NDArray[np.float32],
+    inv_cell: float,
+    ox: float,
+    oy: float,
+    world: NDArray[np.int64],
+    scale: NDArray[np.float64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    yaw: NDArray[np.float64],
+    left: NDArray[np.float32],
+    right: NDArray[np.float32],
+    max_speed: float,
+    track: float,
+    climb_limit: float,
+    dt: float,
+    substeps: int,
+    blocked: NDArray[np.int64],
+) -> None:
+    """Advance every robot one action in place (module docstring); ``blocked`` counts sub-steps
+    whose move was refused because the incline ahead was at or beyond ``climb_limit`` [rad]."""
+    h = dt / substeps
+    for m in nb.prange(x.shape[0]):
+        hm = stack[world[m]]
+        s = scale[m]
+        v = max_speed * 0.5 * (float(left[m]) + float(right[m]))
+        w = max_speed * (float(right[m]) - float(left[m])) / track
+        px, py, pyaw = x[m], y[m], yaw[m]
+        count = 0
+        for _ in range(substeps):
+            mid = pyaw + 0.5 * w * h
+            ds = abs(v) * h
+            if ds > 0.0:
+                dx = v * h * math.cos(mid)
+                dy = v * h * math.sin(mid)
+                z0 = s * bilinear_at(hm, inv_cell, ox, oy, px, py)
+                z1 = s * bilinear_at(hm, inv_cell, ox, oy, px + dx, py + dy)
+                theta = math.atan((z1 - z0) / ds)
+                if theta >= climb_limit:
+                    count += 1
+                else:
+                    factor = math.cos(theta)
+                    if theta > 0.0:
+                        factor *= 1.0 - theta / climb_limit
+                    px += factor * dx
+                    py += factor * dy
+            pyaw += w * h
+        x[m] = px
+        y[m] = py
+        yaw[m] = (pyaw + math.pi) % _TWO_PI - math.pi
+        blocked[m] = count
+
+
+def scaled_attitude(
+    stack: NDArray[np.float32],
+    inv_cell: float,
+    origin: tuple[float, float],
+    world: NDArray[np.int64],
+    scale: NDArray[np.float64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    yaw: NDArray[np.float64],
+    config: DiffDriveConfig,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """(roll, pitch [rad], height [m]) of robots at (x, y, yaw) on worlds whose heights are scaled.
+
+    The wheel-contact plane of :func:`navrl.robots.grid_yaw.attitude` is linear in the heights, so
+    on heights scaled by ``s`` its ``tan(roll)``, ``tan(pitch)`` and height scale by ``s``.
+    """
+    n = len(x)
+    roll, pitch, z = np.empty(n), np.empty(n), np.empty(n)
+    attitude(stack, inv_cell, *origin, world, *(np.ascontiguousarray(a, np.float64) for a in (x, y, yaw)),
+             config.length_m, config.width_m, roll, pitch, z)  # fmt: skip
+    if not np.all(scale == 1.0):
+        roll = np.arctan(scale * np.tan(roll))
+        pitch = np.arctan(scale * np.tan(pitch))
+        z = scale * z
+    return roll, pitch, z
