@@ -10,8 +10,9 @@ Shipped sets (:data:`DEFINITIONS`):
 
 - ``rough-terrain-100``: 100 test positions (seed 000, "evaluated on 100 test positions"),
   10 worlds x 10 cases of ``navrl/RoughTerrain-v0`` at its default terrain.
-- ``moose-10x10``: seed 003's protocol, 10 terrain maps x 10 runs, single-octave Perlin terrain
-  (12 m amplitude, 0.1 cycles/m), in ``navrl/RoughTerrain-v0`` until the Moose env exists.
+- ``moose-10x10``: seed 003's protocol, 10 terrain maps x 10 runs of ``navrl/Moose-v0`` at its
+  default terrain (200 m x 200 m, 1 m cells, one Perlin octave of 10 m amplitude and 0.04
+  cycles/m; goals 30 to 190 m away), pinned in the file.
 
 The worlds of a test set come from a world seed that training never uses (training pools use
 ``pool.seed = 0``), so evaluation terrain is unseen.
@@ -110,10 +111,15 @@ DEFINITIONS: dict[str, TestSetDefinition] = {
         description="seed 000: 100 test positions, 10 unseen Gaussian-hill worlds x 10 start/goal pairs",
     ),
     "moose-10x10": TestSetDefinition(
-        env_id="navrl/RoughTerrain-v0",
+        env_id="navrl/Moose-v0",
         env_options={
             "pool": {"seed": 1_000_003, "size": 10},
-            "terrain": {"kind": "perlin", "perlin": {"amplitude_m": 12.0, "frequency_per_m": 0.1, "octaves": 1}},
+            "terrain": {
+                "kind": "perlin",
+                "size_m": 200.0,
+                "cell_m": 1.0,
+                "perlin": {"amplitude_m": 10.0, "frequency_per_m": 0.04, "octaves": 1},
+            },
         },
         worlds=10,
         cases_per_world=10,
@@ -125,12 +131,12 @@ DEFINITIONS: dict[str, TestSetDefinition] = {
 
 def generate_test_set(name: str) -> TestSet:
     """Draw the cases of shipped test set ``name`` with the env's own episode sampler."""
-    from navrl.envs.rough_terrain import RoughTerrainEnv
+    import navrl
 
     if name not in DEFINITIONS:
         raise ValueError(f"unknown test set {name!r}; known: {', '.join(sorted(DEFINITIONS))}")
     d = DEFINITIONS[name]
-    env = RoughTerrainEnv(num_envs=d.cases_per_world, sensing="zero", **d.env_options)
+    env: Any = navrl.make_vec(d.env_id, num_envs=d.cases_per_world, sensing="zero", **d.env_options)
     cases: list[TestCase] = []
     for world in range(d.worlds):
         env.reset(seed=d.seed + 1000 * world, options={"world": world})
