@@ -4,7 +4,11 @@ Run: ``.venv/bin/python benchmarks/train_speed.py [--timesteps 200000] [--sensin
 
 - reference: SB3's PPO with its defaults (``MultiInputPolicy``/``MlpPolicy``, n_steps 2048,
   batch 64, 10 epochs) on a ``DummyVecEnv`` of 8 single navrl envs (``gymnasium.make``);
-- navrl: ``navrl train``'s preset on the env's batched SB3 face.
+- navrl: ``navrl train``'s preset on the env's batched SB3 face (same construction as
+  ``navrl train``, without its checkpoints and evaluations).
+
+Both are timed from building the env to the end of ``learn`` (world generation included), then
+evaluated alike.
 
 Reports steps/s of each, their ratio (issue 4's goal: >= 20) and the success each reached on
 ``rough-terrain-100`` (speed must not be bought by learning less). Writes
@@ -16,9 +20,7 @@ from __future__ import annotations
 import argparse
 import platform
 import sys
-import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -27,16 +29,12 @@ from navrl.core.io import atomic_write_json
 
 
 def _success(model, sensing: str) -> float:
+    from navrl.agents.agent_file import AgentPolicy
     from navrl.eval.evaluate import evaluate
     from navrl.eval.test_sets import load_test_set
 
-    class _Policy:
-        name = "ppo"
-
-        def act(self, obs, info=None):
-            return model.predict(obs, deterministic=True)[0]
-
-    result = evaluate(_Policy(), load_test_set("rough-terrain-100"), sensing=sensing)
+    policy = AgentPolicy.from_model(model, {"name": "ppo", "sensing": sensing, "algo": "ppo"})
+    result = evaluate(policy, load_test_set("rough-terrain-100"), sensing=sensing)
     return float(np.mean([r.success for r in result.records]))
 
 
@@ -47,10 +45,10 @@ def reference(timesteps: int, sensing: str, seed: int) -> dict:
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
 
     torch.set_num_threads(2)
+    t0 = time.perf_counter()
     venv = VecMonitor(DummyVecEnv([lambda: gym.make("navrl/RoughTerrain-v0", sensing=sensing) for _ in range(8)]))
     policy = "MultiInputPolicy" if sensing.startswith("local") else "MlpPolicy"
     model = PPO(policy, venv, seed=seed, device="cpu", verbose=0)
-    t0 = time.perf_counter()
     model.learn(total_timesteps=timesteps)
     wall = time.perf_counter() - t0
     return {"steps": model.num_timesteps, "wall_s": wall, "steps_per_s": model.num_timesteps / wall,
@@ -58,19 +56,19 @@ def reference(timesteps: int, sensing: str, seed: int) -> dict:
 
 
 def pipeline(timesteps: int, sensing: str, seed: int) -> dict:
-    from navrl.agents.agent_file import load_model
-    from navrl.agents.train import resolve_config, train
+    import torch
+
+    from navrl.agents.train import build_model, make_env, resolve_config
 
     config = resolve_config("navrl/RoughTerrain-v0", "ppo", sensing, {"timesteps": timesteps, "seed": seed})
-    with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        final = train(config, Path(tmp) / "run", progress=False)
-        wall = time.perf_counter() - t0
-        model, meta = load_model(final)
-        steps = meta["timesteps"]
-        config_used = {**config.hyperparams, "num_envs": config.num_envs}
-        return {"steps": steps, "wall_s": wall, "steps_per_s": steps / wall, "success": _success(model, sensing),
-                "config": config_used}  # fmt: skip
+    torch.set_num_threads(config.torch_threads)
+    t0 = time.perf_counter()
+    model = build_model(config, make_env(config, seed))
+    model.learn(total_timesteps=timesteps)
+    wall = time.perf_counter() - t0
+    config_used = {**config.hyperparams, "num_envs": config.num_envs, "torch_threads": config.torch_threads}
+    return {"steps": model.num_timesteps, "wall_s": wall, "steps_per_s": model.num_timesteps / wall,
+            "success": _success(model, sensing), "config": config_used}  # fmt: skip
 
 
 def main() -> None:

@@ -99,7 +99,7 @@ def test_gradients_reach_every_parameter() -> None:
         (_space(), {"state_features": 2.5}, "state_features must be a positive int"),
         (_space(), {"patch_scale": 0.0}, "patch_scale must be a finite number > 0"),
         (_space(), {"patch_scale": math.nan}, "patch_scale must be a finite number > 0"),
-        (_space(), {"channels": (8, 16)}, "channels must be three positive ints"),
+        (_space(), {"channels": (8, 16)}, "channels must be 3 positive int"),
     ],
 )
 def test_bad_arguments_raise_value_error(space: gym.Space, kwargs: dict[str, object], match: str) -> None:
@@ -224,5 +224,13 @@ def test_coarse_layout_and_bad_layout():
     out = extractor({"patch": th.zeros(5, 1, 32, 32), "state": th.zeros(5, 6)})
     assert out.shape == (5, extractor.features_dim) == (5, 128)
     assert extractor.patch_net[0][4].out_channels == 16  # third conv's width
-    with pytest.raises(ValueError, match=r"PatchStateExtractor.layout must be one of 'fine', 'coarse'; got 'deep'"):
+    with pytest.raises(ValueError, match=r"layout must be one of 'fine', 'coarse', 'patchify'; got 'deep'"):
         PatchStateExtractor(space, layout="deep")
+    patchify = PatchStateExtractor(space, layout="patchify")  # one k4 s4 conv, default width 8
+    assert [m.kernel_size for m in patchify.patch_net[0] if isinstance(m, th.nn.Conv2d)] == [(4, 4)]
+    assert patchify({"patch": th.zeros(5, 1, 32, 32), "state": th.zeros(5, 6)}).shape == (5, 128)
+    with pytest.raises(ValueError, match=r"channels must be 1 positive int\(s\).*'patchify'; got \(8, 16\)"):
+        PatchStateExtractor(space, layout="patchify", channels=(8, 16))
+    small = gym.spaces.Dict({"patch": gym.spaces.Box(-4, 4, (1, 3, 3), np.float32)})
+    with pytest.raises(ValueError, match=r"at least 4 x 4 cells for the 'patchify' CNN; got 3 x 3"):
+        PatchStateExtractor(small, layout="patchify")

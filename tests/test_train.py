@@ -150,3 +150,25 @@ def test_feature_extractors_by_name():
     )
     with pytest.raises(ValueError, match=r"unknown features_extractor_class 'Nope'"):
         _policy_kwargs({"features_extractor_class": "Nope"})
+
+
+def test_shipped_agents_load_by_name_and_match_their_env():
+    import pytest
+
+    import navrl
+    from navrl.agents.agent_file import AgentPolicy, resolve_agent, shipped_agents
+    from navrl.planners.registry import make_planner
+
+    shipped = shipped_agents()
+    assert set(shipped) >= {"ppo-zero", "ppo-immediate", "ppo-local-centered", "ppo-local-ahead"}
+    for name, path in shipped.items():
+        assert path.stat().st_size < 1_000_000, f"{name} is not a small file"
+        agent, sensing = make_planner(f"agent:{name}")
+        assert isinstance(agent, AgentPolicy) and sensing == agent.meta["sensing"]
+        env = navrl.make_vec("navrl/RoughTerrain-v0", num_envs=3, sensing=sensing)
+        agent.check_env("navrl/RoughTerrain-v0", env.single_observation_space)
+        obs, _ = env.reset(seed=1)
+        actions = agent.act(obs, env.planner_info())
+        assert actions.shape == (3,) and env.single_action_space.contains(int(actions[0]))
+    with pytest.raises(ValueError, match=r"'ppo-nope' is neither an agent file nor a shipped agent; shipped: ppo-"):
+        resolve_agent("ppo-nope")

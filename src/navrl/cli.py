@@ -1,8 +1,8 @@
 """The ``navrl`` command line: ``navrl demo | eval | testset | train | plot | envs | terrain``.
 
-- ``navrl demo``: the main job on its embedded defaults. Until trained agents exist it evaluates
-  every baseline on the ``rough-terrain-100`` test set at the sensing range it corresponds to,
-  prints seed 000's table and writes the report (records, tables, plots) to ``--out``.
+- ``navrl demo``: the main job on its embedded defaults. It evaluates the shipped agents and every
+  baseline on the ``rough-terrain-100`` test set (each at its own sensing range), prints seed
+  000's table and writes the report (records, tables, plots) to ``--out``.
 - ``navrl eval``: policies on a test set, both seeds' tables, a report folder.
 - ``navrl testset generate|show NAME``: regenerate or describe a shipped test set.
 - ``navrl train``: train an agent (presets, overrides, checkpoints, ``--resume``); ``navrl plot``:
@@ -31,7 +31,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--version", action="version", version=f"navrl {navrl.__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    demo = sub.add_parser("demo", help="the main job: every baseline on rough-terrain-100, tables and a report")
+    demo = sub.add_parser("demo", help="the main job: shipped agents and baselines on a test set, tables, report")
     demo.add_argument("--test-set", default="rough-terrain-100", help="shipped name or path of a test-set file")
     demo.add_argument("--seed", type=int, default=0, help="seed of the example episode picture")
     demo.add_argument("--out", type=Path, default=Path("runs/demo"), help="folder for the report")
@@ -103,13 +103,31 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
 
-DEMO_POLICIES = ("potential-field", "ego-graph:1", "ego-graph:5", "greedy", "a-star", "bearing-only", "random")
-"""The main job until trained agents exist: every baseline at the sensing range it corresponds to."""
+DEMO_POLICIES = (
+    "agent:ppo-zero",
+    "potential-field",
+    "agent:ppo-immediate",
+    "ego-graph:1",
+    "agent:ppo-local-centered",
+    "agent:ppo-local-ahead",
+    "ego-graph:5",
+    "greedy",
+    "a-star",
+    "bearing-only",
+    "random",
+)
+"""The main job: each shipped agent beside its matching baseline (seed 000's pairing: zero range vs
+Baseline-1, immediate range vs Baseline-2 depth 1, local range vs Baseline-2 depth 5), then the
+other baselines."""
 
 
 def _demo(args: argparse.Namespace) -> int:
+    from navrl.agents.agent_file import shipped_agents
+
     out: Path = args.out
-    _run_evaluations(list(DEMO_POLICIES), args.test_set, None, 4, out, "navrl demo", full_tables=False)
+    shipped = shipped_agents()
+    policies = [p for p in DEMO_POLICIES if not p.startswith("agent:") or p.removeprefix("agent:") in shipped]
+    _run_evaluations(policies, args.test_set, None, 4, out, "navrl demo", full_tables=False)
     _save_pictures(out, "navrl/RoughTerrain-v0", "zero", args.seed)
     print(f"report (tables, episode records, plots) in {out}/")
     return 0

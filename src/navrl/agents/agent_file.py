@@ -7,6 +7,9 @@ and acts like every planner (``act(obs, info) -> actions``), so ``navrl eval --p
 agent:PATH`` measures a trained agent exactly as it measures a baseline. A corrupt file, a file
 that is not a navrl agent, or one trained for another env or observation space gets a clear
 ``ValueError``.
+
+Shipped agents live in ``navrl/agents/shipped/NAME.zip`` and load by name: ``agent:ppo-local-ahead``
+(see :func:`shipped_agents`; a path is taken as a path, anything else as a shipped name).
 """
 
 from __future__ import annotations
@@ -24,6 +27,25 @@ from numpy.typing import NDArray
 import navrl
 
 META_NAME = "navrl.json"
+SHIPPED_DIR = Path(__file__).parent / "shipped"
+
+
+def shipped_agents() -> dict[str, Path]:
+    """Name -> file of every agent shipped with the package."""
+    return {p.stem: p for p in sorted(SHIPPED_DIR.glob("*.zip"))}
+
+
+def resolve_agent(name_or_path: str | Path) -> Path:
+    """The file of a shipped agent's name, or the path itself; ``ValueError`` if it is neither."""
+    path = Path(name_or_path)
+    if path.suffix == ".zip" or path.exists() or len(path.parts) > 1:
+        return path
+    shipped = shipped_agents()
+    if str(name_or_path) not in shipped:
+        raise ValueError(
+            f"{name_or_path!r} is neither an agent file nor a shipped agent; shipped: {', '.join(shipped) or 'none'}"
+        )
+    return shipped[str(name_or_path)]
 
 
 def save_agent(model: Any, path: str | Path, meta: dict[str, Any]) -> Path:
@@ -80,8 +102,20 @@ class AgentPolicy:
     privileged = False
 
     def __init__(self, path: str | Path, *, deterministic: bool = True) -> None:
-        self.path = Path(path)
-        self.model, self.meta = load_model(self.path)
+        self.path = resolve_agent(path)
+        model, meta = load_model(self.path)
+        self._init(model, meta, deterministic)
+
+    @classmethod
+    def from_model(cls, model: Any, meta: dict[str, Any], *, deterministic: bool = True) -> AgentPolicy:
+        """A policy for a model in memory (a run's periodic evaluation); ``meta`` as in an agent file."""
+        self = cls.__new__(cls)
+        self.path = Path(meta.get("name", "model"))
+        self._init(model, meta, deterministic)
+        return self
+
+    def _init(self, model: Any, meta: dict[str, Any], deterministic: bool) -> None:
+        self.model, self.meta = model, meta
         self.sensing: str = self.meta["sensing"]
         self.name = self.meta.get("name") or f"{self.meta['algo']}:{self.path.stem}"
         self.deterministic = deterministic

@@ -21,24 +21,37 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.type_aliases import TensorDict
 from torch import nn
 
-MIN_PATCH_CELLS = 17
-"""Smallest patch side [cells] both layouts take (three unpadded convolutions)."""
 LAYOUTS = {
     "fine": ((5, 2), (3, 2), (3, 2)),  # 32 x 32 -> 14 -> 6 -> 2
     "coarse": ((4, 4), (3, 1), (3, 1)),  # 32 x 32 -> 8 -> 6 -> 4: one 0.4 m cell per first-layer output
+    "patchify": ((4, 4),),  # 32 x 32 -> 8: each 4 x 4 block embedded on its own, then the Linear
 }
-"""(kernel, stride) of the three convolutions. ``coarse`` computes ~3x fewer first-layer outputs:
-PPO on local-ahead trained at 8.3k steps/s and reached 86 % on rough-terrain-100 after 1 M steps
-(issue 4 note); ``fine`` with channels (8, 16, 32) reached the same 86 % at 4.9k steps/s."""
+"""(kernel, stride) of the convolutions, one entry per layer; ``channels`` gives one width per layer.
+``coarse`` computes ~3x fewer first-layer outputs than ``fine``: PPO on local-ahead trained at
+8.3k steps/s and reached 86 % on rough-terrain-100 after 1 M steps (issue 4 note); ``fine`` with
+channels (8, 16, 32) reached the same 86 % at 4.9k steps/s. ``patchify`` (one convolution whose
+stride is its kernel, i.e. a patch embedding) trains ~3x faster again than ``coarse``: its
+backward pass is one small matrix product, where 3 x 3 convolutions with 8-16 channels run far
+below the CPU's matrix speed."""
+DEFAULT_CHANNELS = {"fine": (16, 32, 32), "coarse": (8, 16, 16), "patchify": (8,)}
+
+
+def _min_cells(layers: tuple[tuple[int, int], ...]) -> int:
+    """Smallest patch side [cells] that leaves at least one output cell after ``layers``."""
+    cells = 1
+    for kernel, stride in reversed(layers):
+        cells = (cells - 1) * stride + kernel
+    return cells
 
 
 class PatchStateExtractor(BaseFeaturesExtractor):
     """CNN over the ``patch_key`` entry (C, H, W) plus MLP over the other entries, concatenated.
 
-    Patch: ``patch * patch_scale`` (0.25: the patch's +-4 m maps to +-1), then three convolutions
-    with ReLU, ``layout="fine"`` (default): conv 16 k5 s2, conv 32 k3 s2, conv 32 k3 s2
-    (32 x 32 -> 14 -> 6 -> 2 cells), or ``layout="coarse"``: k4 s4, k3 s1, k3 s1 (-> 8 -> 6 -> 4);
-    ``channels`` sets the three widths; flatten,
+    Patch: ``patch * patch_scale`` (0.25: the patch's +-4 m maps to +-1), then convolutions with
+    ReLU, ``layout="fine"`` (default): conv 16 k5 s2, conv 32 k3 s2, conv 32 k3 s2
+    (32 x 32 -> 14 -> 6 -> 2 cells), ``layout="coarse"``: k4 s4, k3 s1, k3 s1 (-> 8 -> 6 -> 4), or
+    ``layout="patchify"``: one conv k4 s4 (-> 8 x 8); ``channels`` sets one width per convolution
+    (default: the layout's :data:`DEFAULT_CHANNELS`); flatten,
     Linear to ``patch_features``, ReLU. Other keys, in the space's (sorted) key order: flattened
     (after SB3's preprocessing: one-hot for discrete entries), concatenated, Linear to
     ``state_features``, ReLU — the policy's own ``net_arch`` adds depth after this. ``features_dim``
@@ -52,7 +65,7 @@ class PatchStateExtractor(BaseFeaturesExtractor):
         patch_features: int = 64,
         state_features: int = 64,
         patch_scale: float = 0.25,
-        channels: tuple[int, int, int] = (16, 32, 32),
+        channels: tuple[int, ...] | None = None,
         layout: str = "fine",
     ) -> None:
         name = type(self).__name__
@@ -72,20 +85,25 @@ class PatchStateExtractor(BaseFeaturesExtractor):
                 f"{name}: observation_space[{patch_key!r}] must be a 3-D Box (channels, height, width); "
                 f"got {patch_space}"
             )
+        if layout not in LAYOUTS:
+            raise ValueError(f"{name}.layout must be one of {', '.join(map(repr, LAYOUTS))}; got {layout!r}")
         in_channels, height, width = patch_space.shape
-        if min(height, width) < MIN_PATCH_CELLS:
+        min_cells = _min_cells(LAYOUTS[layout])
+        if min(height, width) < min_cells:
             raise ValueError(
-                f"{name}: the patch must be at least {MIN_PATCH_CELLS} x {MIN_PATCH_CELLS} cells for its CNN; "
+                f"{name}: the patch must be at least {min_cells} x {min_cells} cells for the {layout!r} CNN; "
                 f"got {height} x {width}"
             )
         for arg, value in (("patch_features", patch_features), ("state_features", state_features)):
             if not isinstance(value, int) or value < 1:
                 raise ValueError(f"{name}.{arg} must be a positive int; got {value!r}")
-        channels = tuple(channels)  # type: ignore[assignment]  # a YAML / JSON list is fine too
-        if len(channels) != 3 or not all(isinstance(c, int) and c >= 1 for c in channels):
-            raise ValueError(f"{name}.channels must be three positive ints (one per conv layer); got {channels!r}")
-        if layout not in LAYOUTS:
-            raise ValueError(f"{name}.layout must be one of {', '.join(map(repr, LAYOUTS))}; got {layout!r}")
+        channels = DEFAULT_CHANNELS[layout] if channels is None else tuple(channels)  # a YAML list is fine too
+        n_conv = len(LAYOUTS[layout])
+        if len(channels) != n_conv or not all(isinstance(c, int) and c >= 1 for c in channels):
+            raise ValueError(
+                f"{name}.channels must be {n_conv} positive int(s), one per conv layer of layout {layout!r}; "
+                f"got {channels!r}"
+            )
         if not (math.isfinite(patch_scale) and patch_scale > 0):
             raise ValueError(f"{name}.patch_scale must be a finite number > 0; got {patch_scale!r}")
 
@@ -96,17 +114,10 @@ class PatchStateExtractor(BaseFeaturesExtractor):
         self.state_keys = state_keys
         self.patch_scale = float(patch_scale)
 
-        c1, c2, c3 = channels
-        (k1, s1), (k2, s2), (k3, s3) = LAYOUTS[layout]
-        conv = nn.Sequential(
-            nn.Conv2d(in_channels, c1, kernel_size=k1, stride=s1),
-            nn.ReLU(),
-            nn.Conv2d(c1, c2, kernel_size=k2, stride=s2),
-            nn.ReLU(),
-            nn.Conv2d(c2, c3, kernel_size=k3, stride=s3),
-            nn.ReLU(),
-            nn.Flatten(),
-        )
+        layers: list[nn.Module] = []
+        for c_in, c_out, (kernel, stride) in zip((in_channels, *channels[:-1]), channels, LAYOUTS[layout], strict=True):
+            layers += [nn.Conv2d(c_in, c_out, kernel_size=kernel, stride=stride), nn.ReLU()]
+        conv = nn.Sequential(*layers, nn.Flatten())
         with th.no_grad():
             conv_out = conv(th.zeros(1, in_channels, height, width)).shape[1]
         self.patch_net = nn.Sequential(conv, nn.Linear(conv_out, patch_features), nn.ReLU())

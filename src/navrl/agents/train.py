@@ -38,7 +38,11 @@ from navrl.agents.agent_file import META_NAME, save_agent
 from navrl.agents.algorithms import get_algorithm
 from navrl.core.io import atomic_write_json, atomic_write_text
 
-PRESET_FILES = {"navrl/RoughTerrain-v0": "rough_terrain.yaml"}
+PRESET_FILES = {
+    "navrl/RoughTerrain-v0": "rough_terrain.yaml",
+    "navrl/Moose-v0": "moose.yaml",
+    "navrl/LidarNav-v0": "lidar_nav.yaml",
+}
 CSV_COLUMNS = (
     "time/total_timesteps",
     "time/fps",
@@ -77,6 +81,7 @@ class TrainConfig:
     eval_every: int = 0
     """Evaluate on ``eval_test_set`` every this many steps (0: only at the end)."""
     eval_test_set: str = "rough-terrain-100"
+    """Test set of the periodic and the final evaluation (``""``: no evaluation, no ``best_model.zip``)."""
 
     def __post_init__(self) -> None:
         for name in ("timesteps", "num_envs", "torch_threads", "checkpoint_every"):
@@ -349,6 +354,9 @@ class _RunCallback:
         success = float(np.mean(model.ep_success_buffer)) if len(model.ep_success_buffer) else float("nan")
         model.logger.record("rollout/success_rate", success)
         model.logger.record("time/elapsed_s", elapsed)
+        stage = getattr(getattr(self.venv, "batched", None), "curriculum_stage", None)
+        if stage is not None:  # navrl/Moose-v0's curriculum stage (issue 6), to TensorBoard
+            model.logger.record("rollout/curriculum_stage", stage)
         if self.bar is not None:
             self.bar.update(self.task, completed=model.num_timesteps, rate=f"{rate:,.0f}", success=f"{success:.2f}")
 
@@ -371,18 +379,13 @@ class _RunCallback:
         atomic_write_json(folder / "last.json", {"steps": int(model.num_timesteps)})
 
     def evaluate(self, model: Any) -> float:
+        from navrl.agents.agent_file import AgentPolicy
         from navrl.eval.evaluate import evaluate
         from navrl.eval.test_sets import load_test_set
 
-        class _Policy:
-            name = f"{self.config.algo}-{self.config.sensing}"
-
-            def act(self, obs: Any, info: Any = None) -> Any:
-                return model.predict(obs, deterministic=True)[0]
-
-        if self.config.algo == "recurrent-ppo":
-            return float("nan")  # evaluated from its saved file (needs per-row recurrent state)
-        result = evaluate(_Policy(), load_test_set(self.config.eval_test_set), sensing=self.config.sensing)
+        meta = _meta(self.config, self.venv, model.num_timesteps, f"{self.config.algo}-{self.config.sensing}")
+        policy = AgentPolicy.from_model(model, meta)
+        result = evaluate(policy, load_test_set(self.config.eval_test_set), sensing=self.config.sensing)
         success = float(np.mean([r.success for r in result.records]))
         model.logger.record("eval/success_rate", success)
         if success > self.best:
@@ -397,7 +400,7 @@ class _RunCallback:
     def finish(self, model: Any) -> None:
         self.stop()
         self.checkpoint(model)
-        if self.config.algo != "recurrent-ppo":
+        if self.config.eval_test_set:
             self.evaluate(model)
             model.logger.record("time/total_timesteps", model.num_timesteps)
             model.logger.dump(model.num_timesteps)

@@ -1,7 +1,7 @@
 """Planners by name, for the command line and policy specs: ``"ego-graph:5"``, ``"a-star"``.
 
 A spec is ``NAME`` or ``NAME:ARG``; the one argument a planner takes is named in its entry.
-``agent:PATH`` names a trained agent file instead (see :mod:`navrl.agents.agent_file`).
+``agent:PATH`` names a trained agent file instead, ``agent:NAME`` a shipped one (see :mod:`navrl.agents.agent_file`).
 Each entry also names the sensing input the planner is the counterpart of (seed 000's pairing).
 """
 
@@ -38,6 +38,7 @@ PLANNERS: dict[str, PlannerEntry] = {
     ),
     "greedy": PlannerEntry("navrl.planners.greedy:Greedy", "zero"),
     "a-star": PlannerEntry("navrl.planners.astar:AStar", "zero"),
+    "dwa": PlannerEntry("navrl.planners.dwa:DWA", "lidar-100"),  # navrl/LidarNav-v0, lidar returns only
 }
 
 
@@ -58,7 +59,8 @@ def parse_spec(spec: str) -> tuple[str, int | None, str | None]:
 def make_planner(spec: str, seed: int = 0) -> tuple[Any, str]:
     """The policy a spec names and the sensing to run it with.
 
-    ``agent:PATH`` loads a trained agent file (it runs with the sensing it was trained on).
+    ``agent:PATH`` loads a trained agent file, ``agent:NAME`` a shipped agent (it runs with the sensing it
+    was trained on).
     """
     if spec.startswith("agent:"):
         from navrl.agents.agent_file import AgentPolicy

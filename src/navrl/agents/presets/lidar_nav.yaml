@@ -1,0 +1,38 @@
+# Hyper-parameter presets for navrl/LidarNav-v0 (issue 7, seed 002), per algorithm.
+# The scenario is chosen by sensing plus, for seed 002's "no obstacles" case, an env override:
+#   navrl train --env navrl/LidarNav-v0 --algo sac --sensing lidar-100            # lidar-15
+#   navrl train --env navrl/LidarNav-v0 --algo sac --sensing lidar-100-to-10      # lidar-15-down-10
+#   navrl train --env navrl/LidarNav-v0 --algo sac --sensing range-10             # range-15
+#   navrl train --env navrl/LidarNav-v0 --algo sac --sensing range-10 --set env.scenario=no-obstacles
+# Seed 002 trained with SB3 defaults for 2 M steps; these are sized for 10 minutes on a 2-core CPU:
+# a batched env, small MLPs on one torch thread (DESIGN.md, "Speed facts").
+env_id: navrl/LidarNav-v0
+
+sac:
+  num_envs: 32
+  torch_threads: 1
+  eval_test_set: lidar-nav-100
+  hyperparams:
+    learning_rate: 1.0e-3
+    buffer_size: 300000
+    learning_starts: 5000
+    batch_size: 512
+    train_freq: 1
+    gradient_steps: 2
+    gamma: 0.99
+    tau: 0.01
+    policy_kwargs: {net_arch: [128, 128]}
+
+ppo:
+  num_envs: 256
+  torch_threads: 1
+  eval_test_set: lidar-nav-100
+  hyperparams:
+    n_steps: 64
+    batch_size: 4096
+    n_epochs: 4
+    learning_rate: 3.0e-4
+    gamma: 0.99
+    gae_lambda: 0.95
+    ent_coef: 0.0
+    policy_kwargs: {net_arch: [128, 128]}
