@@ -349,3 +349,57 @@ def test_bad_configuration_and_input_fail_with_the_field_named():
         env.reset(options={"obstacles": 3})
     custom = LidarNavEnv(sensing="custom", lidar={"num_beams": 24, "downsample_resolution_deg": 45.0})
     assert custom.single_observation_space.shape == (5 + 8,)
+
+
+# ---------------------------------------------------------------------- DWA baseline and the test set
+def test_dwa_reads_no_map_keeps_its_window_and_reaches_the_goal():
+    from navrl.eval.runner import run_episodes
+    from navrl.planners.dwa import DWA
+    from navrl.planners.registry import make_planner
+
+    planner, sensing = make_planner("dwa")
+    assert isinstance(planner, DWA) and sensing == "lidar-100"
+    env = LidarNavEnv(num_envs=16, scenario="lidar-15")
+    obs, _ = env.reset(seed=5)
+    for _ in range(30):
+        info = {k: v for k, v in env.planner_info().items() if k not in ("grids", "resolution_m")}  # no map
+        before = env.velocity.copy()
+        actions = planner.act(obs, info)
+        assert env.single_action_space.contains(actions[0])
+        assert np.all(np.abs(actions[:, 0] - before[:, 0]) <= 1.0 * 0.2 + 1e-6)  # v window: accel * dt
+        obs, *_ = env.step(actions)
+    records = run_episodes(LidarNavEnv(num_envs=20, scenario="lidar-15"), DWA(), 20, seed=1)
+    outcomes = [r.outcome for r in records]
+    assert outcomes.count("success") >= 15 and outcomes.count("collision") <= 1, outcomes
+    records = run_episodes(LidarNavEnv(num_envs=8, scenario="no-obstacles"), DWA(), 8, seed=1)
+    assert all(r.outcome == "success" for r in records)
+
+
+def test_dwa_rejects_observations_without_the_env_info():
+    from navrl.planners.dwa import DWA, DWAConfig
+
+    with pytest.raises(ValueError, match="planner_info"):
+        DWA().act(np.zeros((1, 15), np.float32))
+    with pytest.raises(ValueError, match=r"DWAConfig\.v_samples must be an integer"):
+        DWAConfig(v_samples=0)
+
+
+def test_lidar_nav_100_is_regenerated_byte_for_byte_and_runs_in_evaluate():
+    import dataclasses
+
+    from navrl.eval.evaluate import evaluate
+    from navrl.eval.test_sets import generate_test_set, load_test_set, shipped_path
+    from navrl.planners.dwa import DWA
+
+    ts = generate_test_set("lidar-nav-100")
+    assert ts.to_json() == shipped_path("lidar-nav-100").read_text()
+    shipped = load_test_set("lidar-nav-100")
+    starts = np.array([c.start for c in shipped.cases])
+    assert len(shipped.cases) == 100 and shipped.worlds == list(range(100))
+    assert np.all(np.abs(starts[:, :2]) <= 27.0) and np.all(np.hypot(*starts[:, :2].T) >= 10.0)
+    assert all(c.goal == (0.0, 0.0) for c in shipped.cases)
+    few = dataclasses.replace(shipped, cases=shipped.cases[:6])
+    ev = evaluate(DWA(), few, sensing="range-10", overrides={"scenario": "no-obstacles"})
+    assert [r.outcome for r in ev.records] == ["success"] * 6
+    assert all(r.travelled_distance_m >= r.planned_distance_m - 1.0 for r in ev.records)  # 1 m goal radius
+    assert all(r.time_s == pytest.approx(0.2 * r.steps) for r in ev.records)

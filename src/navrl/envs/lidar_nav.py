@@ -458,6 +458,7 @@ class LidarNavEnv(BatchedEnv):
         last command; ``goal`` (N, 2); ``new_episode`` (N,) rows whose episode began since the
         last step; ``lidar_angles`` (n,) direction of every observed lidar value relative to the
         heading [rad]; ``lidar_columns`` (first, end) of the lidar in the observation;
+        ``lidar_sector_rad`` the width a down-sampled value covers (0 for raw beams);
         ``max_range_m``; ``vehicle`` (:class:`UnicycleConfig`); ``goal_tolerance_m``;
         ``bounds_m``. Privileged (a planner that reads them says so): ``grids`` (N, H, W) and
         ``resolution_m``.
@@ -470,6 +471,7 @@ class LidarNavEnv(BatchedEnv):
             "new_episode": self.elapsed == 0,
             "lidar_angles": c.lidar.output_angles(),
             "lidar_columns": (STATE_COLUMNS, STATE_COLUMNS + c.lidar.outputs),
+            "lidar_sector_rad": 2 * math.pi * self._factor / c.lidar.num_beams if self._factor > 1 else 0.0,
             "max_range_m": c.lidar.max_range_m,
             "vehicle": c.vehicle,
             "goal_tolerance_m": c.goal_tolerance_m,

@@ -18,6 +18,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
@@ -80,7 +81,7 @@ def evaluate(
     env_id: str | None = None,
     overrides: dict[str, Any] | None = None,
     trajectories: int = 0,
-    max_episode_steps: int = 1500,
+    max_episode_steps: int | None = None,
     stuck_window: int = 200,
     stuck_radius_m: float = 1.0,
     on_case: Callable[[CaseRecord], None] | None = None,
@@ -91,6 +92,8 @@ def evaluate(
     if env_id is not None and env_id != test_set.env_id:
         raise ValueError(f"test set {test_set.name!r} belongs to {test_set.env_id}, not to {env_id}")
     n = len(test_set.cases)
+    if max_episode_steps is None:  # the env's registered time limit
+        max_episode_steps = gym.spec(test_set.env_id).max_episode_steps
     env = navrl.make_vec(
         test_set.env_id, num_envs=n, max_episode_steps=max_episode_steps, **env_options(test_set, sensing, overrides)
     )

@@ -10,6 +10,9 @@ Shipped sets (:data:`DEFINITIONS`):
 
 - ``rough-terrain-100``: 100 test positions (seed 000, "evaluated on 100 test positions"),
   10 worlds x 10 cases of ``navrl/RoughTerrain-v0`` at its default terrain.
+- ``lidar-nav-100``: seed 002's lidar navigation, 100 unseen ``navrl/LidarNav-v0`` worlds x 1 start
+  each, goal (0, 0); run per scenario (``scenario="no-obstacles"`` keeps the starts and drops
+  the obstacles).
 - ``moose-10x10``: seed 003's protocol, 10 terrain maps x 10 runs of ``navrl/Moose-v0`` at its
   default terrain (200 m x 200 m, 1 m cells, one Perlin octave of 10 m amplitude and 0.04
   cycles/m; goals 30 to 190 m away), pinned in the file.
@@ -99,6 +102,8 @@ class TestSetDefinition:
     cases_per_world: int
     seed: int
     description: str
+    sensing: str = "zero"
+    """The (cheapest) sensing the env is built with to draw the cases; they do not depend on it."""
 
 
 DEFINITIONS: dict[str, TestSetDefinition] = {
@@ -126,6 +131,16 @@ DEFINITIONS: dict[str, TestSetDefinition] = {
         seed=3003,
         description="seed 003 protocol: 10 single-octave Perlin terrain maps x 10 runs",
     ),
+    "lidar-nav-100": TestSetDefinition(
+        env_id="navrl/LidarNav-v0",
+        env_options={"world": {"seed": 1_000_002}},
+        worlds=100,
+        cases_per_world=1,
+        seed=2002,
+        description="seed 002: 100 unseen worlds of 15 random rectangles, one start each, goal (0, 0); "
+        "the scenario (sensing, obstacles) is the caller's",
+        sensing="range-10",
+    ),
 }
 
 
@@ -136,7 +151,7 @@ def generate_test_set(name: str) -> TestSet:
     if name not in DEFINITIONS:
         raise ValueError(f"unknown test set {name!r}; known: {', '.join(sorted(DEFINITIONS))}")
     d = DEFINITIONS[name]
-    env: Any = navrl.make_vec(d.env_id, num_envs=d.cases_per_world, sensing="zero", **d.env_options)
+    env: Any = navrl.make_vec(d.env_id, num_envs=d.cases_per_world, sensing=d.sensing, **d.env_options)
     cases: list[TestCase] = []
     for world in range(d.worlds):
         env.reset(seed=d.seed + 1000 * world, options={"world": world})
