@@ -12,7 +12,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import navrl
 from navrl.core.single import SingleEnv
-from navrl.envs.moose import FRAMES, SENSING, MooseEnv
+from navrl.envs.moose import SENSING, MooseEnv
 from navrl.robots.diff_drive import DiffDriveConfig, drive
 from navrl.sensors.lidar3d import Lidar3DConfig, cast_lidar, rotation
 from navrl.worlds.generators import PerlinConfig, TerrainConfig, generate_terrain
@@ -47,16 +47,15 @@ def plane(gx=0.0, gy=0.0, n=61):
 
 
 @pytest.mark.parametrize("sensing", SENSING)
-@pytest.mark.parametrize("frame", FRAMES)
-def test_gymnasium_and_sb3_check_env(sensing, frame):
-    env = gym.make(ID, sensing=sensing, frame=frame, render_mode="rgb_array", **SMALL)
+def test_gymnasium_and_sb3_check_env(sensing):
+    env = gym.make(ID, sensing=sensing, render_mode="rgb_array", **SMALL)
     with warnings.catch_warnings():
         warnings.simplefilter("error", category=UserWarning)
         gym_check_env(env.unwrapped, skip_render_check=False)
     frame_px = env.unwrapped.render()
     assert frame_px.ndim == 3 and frame_px.dtype == np.uint8 and frame_px.std() > 0
-    sb3_check_env(gym.make(ID, sensing=sensing, frame=frame, **SMALL), warn=False)
-    columns = (9 if frame == "world" else 6) + (64 if sensing == "lidar" else 0)
+    sb3_check_env(gym.make(ID, sensing=sensing, **SMALL), warn=False)
+    columns = (6 if sensing.endswith("-body") else 9) + (64 if sensing.startswith("lidar") else 0)
     assert env.observation_space.shape == (columns,)
     assert env.action_space == gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
 
@@ -354,8 +353,7 @@ def test_bad_actions_and_config_fail_with_clear_errors():
     with pytest.raises(ValueError, match=r"outside the action space"):
         env.step(np.array([np.nan, 0.0], np.float32))
     cases = [
-        ({"sensing": "camera"}, r"MooseConfig.sensing must be one of 'lidar', 'zero'; got 'camera'"),
-        ({"frame": "ego"}, r"MooseConfig.frame must be one of 'world', 'body'"),
+        ({"sensing": "camera"}, r"MooseConfig.sensing must be one of 'lidar', 'zero', 'lidar-body', 'zero-body'"),
         ({"stuck": "never"}, r"MooseConfig.stuck must be one of 'displacement', 'progress', 'off'"),
         ({"vehicle": {"climb_limit_deg": 95.0}}, r"DiffDriveConfig.climb_limit_deg must be in \(0, 90\); got 95.0"),
         ({"vehicle": {"substeps": 0}}, r"DiffDriveConfig.substeps must be in \[1, 100\]; got 0"),

@@ -14,22 +14,22 @@ outside ``[-1, 1]^2`` raises ``ValueError``. Motion model: :mod:`navrl.robots.di
 One step is ``vehicle.step_duration_s`` = 0.4 s.
 
 ## Observation Space
-``Box(float32)`` chosen by ``sensing`` and ``frame``; the lidar block (``sensing="lidar"``) is
-``lidar.beams`` readings (4 layers x 16 beams, layer-major) in ``[0, 1)`` for hits (range / 30 m)
-and ``lidar.no_hit_value`` (1.0) for no hit, cast exactly against the terrain
-(:mod:`navrl.sensors.lidar3d`). Angles in radians.
+``Box(float32)`` chosen by ``sensing``: a state block in the world or the body frame, then (for
+the ``lidar`` modes) ``lidar.beams`` readings (4 layers x 16 beams, layer-major) in ``[0, 1)``
+for hits (range / 30 m) and ``lidar.no_hit_value`` (1.0) for no hit, cast exactly against the
+terrain (:mod:`navrl.sensors.lidar3d`). Angles in radians.
 
-| frame | columns | content |
+| sensing | space | content |
 |---|---|---|
-| ``world`` | 9 (+ lidar) | GPS x, y, z [m]; IMU roll, pitch, yaw [rad]; goal x, y, z [m] (seed 003 III-D-b) |
-| ``body`` | 6 (+ lidar) | roll, pitch [rad]; cos, sin of the angle to the goal; distance; climb |
+| ``lidar`` | ``Box(73)`` | GPS x, y, z; IMU roll, pitch, yaw; goal x, y, z (seed 003 III-D-b); lidar |
+| ``zero`` | ``Box(9)`` | the world-frame state alone (what seed 003's Greedy knows) |
+| ``lidar-body`` | ``Box(70)`` | roll, pitch; cos, sin of the angle to the goal; distance; climb; lidar |
+| ``zero-body`` | ``Box(6)`` | the body-frame state alone |
 
-``world``: x, y in [0, map size], z and goal z in [-1000, 1000], roll and pitch in [-pi/2, pi/2], yaw in
-[-pi, pi]. ``body``: distance is min(distance, 100 m) / 100 m in [0, 1]; climb is
-(goal z - z) / max(distance, 1 m) clipped to [-1, 1].
-
-``sensing="zero"`` drops the lidar (what seed 003's Greedy knows). ``frame="body"`` holds the
-same information as ``world`` minus the absolute position (a learning aid, measured in issue 6).
+World frame: x, y [m] in [0, map size], z and goal z [m] in [-1000, 1000], roll and pitch in
+[-pi/2, pi/2], yaw in [-pi, pi]. Body frame: distance is min(distance, 100 m) / 100 m in [0, 1];
+climb is (goal z - z) / max(distance, 1 m) clipped to [-1, 1]. It holds the same information as
+the world frame minus the absolute position (a learning aid, measured in issue 6).
 
 ## Rewards
 Seed 003 III-E, per step, the first case that applies (``info["reward_terms"]``):
@@ -62,7 +62,7 @@ default): the robot moved less than ``stuck_distance_m`` (1 m) in the last ``stu
 ``info["outcome"]``: ``success``, ``tip_over``, ``off_map``, ``stuck`` or ``timeout``.
 
 ## Arguments
-``gymnasium.make("navrl/Moose-v0", sensing="lidar", frame="world", terrain={...}, ...)``: every
+``gymnasium.make("navrl/Moose-v0", sensing="lidar", terrain={...}, ...)``: every
 field of :class:`MooseConfig` as a keyword (nested configs as dicts), or ``config=`` a whole one.
 ``navrl.make_vec(id, num_envs=N, ...)`` gives the batched :class:`MooseEnv` (row i seeded s + i,
 as every navrl env; with the curriculum on, the stage is shared by the batch).
@@ -97,8 +97,7 @@ from navrl.sensors.lidar3d import Lidar3DConfig, cast_lidar
 from navrl.worlds.generators import PerlinConfig, TerrainConfig
 from navrl.worlds.pool import WorldPool, WorldPoolConfig
 
-SENSING = ("lidar", "zero")
-FRAMES = ("world", "body")
+SENSING = ("lidar", "zero", "lidar-body", "zero-body")
 STUCK_MODES = ("displacement", "progress", "off")
 OUTCOMES = ("running", "off_map", "tip_over", "success", "stuck", "timeout")
 """Outcome names by code, in priority order (a failure beats success in the same step)."""
@@ -155,9 +154,8 @@ class MooseConfig:
     """Everything that defines ``navrl/Moose-v0``; defaults are seed 003's set-up (module docstring)."""
 
     sensing: str = "lidar"
-    """'lidar' (GPS, IMU, goal and the 3D lidar: seed 003 III-D-b) or 'zero' (no lidar)."""
-    frame: str = "world"
-    """'world' (seed 003's absolute coordinates) or 'body' (the goal relative to the robot)."""
+    """'lidar' (GPS, IMU, goal and the 3D lidar: seed 003 III-D-b), 'zero' (no lidar), or
+    'lidar-body' / 'zero-body' (the goal relative to the robot instead of absolute coordinates)."""
     terrain: TerrainConfig = field(default_factory=moose_terrain)
     """World generator (200 m x 200 m single-octave Perlin, 1 m cells)."""
     pool: WorldPoolConfig = field(default_factory=WorldPoolConfig)
@@ -198,7 +196,6 @@ class MooseConfig:
     def __post_init__(self) -> None:
         name = type(self).__name__
         check_choice(f"{name}.sensing", self.sensing, SENSING)
-        check_choice(f"{name}.frame", self.frame, FRAMES)
         check_choice(f"{name}.stuck", self.stuck, STUCK_MODES)
         for sub, cls in (
             ("terrain", TerrainConfig),
@@ -232,6 +229,15 @@ class MooseConfig:
                     f"{name}.curriculum.goal_distance_max_m[{k}] must exceed goal_tolerance_m "
                     f"({self.goal_tolerance_m}); got {d!r}"
                 )
+
+    @property
+    def uses_lidar(self) -> bool:
+        return self.sensing.startswith("lidar")
+
+    @property
+    def frame(self) -> str:
+        """'world' or 'body': the frame of the state block."""
+        return "body" if self.sensing.endswith("-body") else "world"
 
     @property
     def stuck_window_steps(self) -> int:
@@ -377,7 +383,7 @@ class MooseEnv(BatchedEnv):
         self._track[rows] = pose[:, None, :2]
         self._progress_ref[rows] = self.distance[rows]
         self._progress_t[rows] = 0
-        if c.sensing == "lidar":
+        if c.uses_lidar:
             self._lidar[rows] = self._cast(rows)
         if self.render_mode is not None and self.render_row in rows:
             self._trail = [(float(self.pose[self.render_row, 0]), float(self.pose[self.render_row, 1]))]
@@ -450,7 +456,7 @@ class MooseEnv(BatchedEnv):
 
         if c.curriculum.enabled:
             self._update_curriculum(terminated | timeout, outcome == 3)
-        if c.sensing == "lidar":
+        if c.uses_lidar:
             self._lidar = self._cast(None)
         if self.render_mode is not None:
             self._trail.append((float(self.pose[self.render_row, 0]), float(self.pose[self.render_row, 1])))
@@ -532,7 +538,7 @@ class MooseEnv(BatchedEnv):
             cols = [self.roll[sel], self.pitch[sel], np.cos(bearing), np.sin(bearing),
                     np.minimum(d, _DISTANCE_NORM_M) / _DISTANCE_NORM_M, dz]  # fmt: skip
         state = np.stack(cols, axis=1).astype(np.float32)
-        if self.config.sensing == "lidar":
+        if self.config.uses_lidar:
             state = np.concatenate([state, self._lidar[sel]], axis=1)
         return state
 
@@ -620,7 +626,7 @@ def _observation_space(c: MooseConfig) -> gym.spaces.Box:
     else:
         low = [-half, -half, -1.0, -1.0, 0.0, -1.0]
         high = [half, half, 1.0, 1.0, 1.0, 1.0]
-    if c.sensing == "lidar":
+    if c.uses_lidar:
         lo, hi = min(0.0, c.lidar.no_hit_value), max(1.0, c.lidar.no_hit_value)
         low += [lo] * c.lidar.beams
         high += [hi] * c.lidar.beams
