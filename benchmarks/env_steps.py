@@ -5,7 +5,8 @@ Run: ``.venv/bin/python benchmarks/env_steps.py [--seconds 2] [--out benchmarks/
 The reference, measured in the same run on the same machine, is Gymnasium's numpy-batched
 ``CartPoleVectorEnv`` at N = 1,024; every figure is also given as a ratio to it (machines here
 are noisy, ratios less so). Issue 2's targets at N = 1,024: >= 1,000,000 steps/s for zero-range,
->= 200,000 steps/s for local-range.
+>= 200,000 steps/s for local-range. Issue 7's target for ``navrl/LidarNav-v0`` (15 obstacles,
+100 beams): >= 100,000 steps/s at N = 1,024 (``--envs lidar-nav`` runs only it).
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ import numpy as np
 import navrl
 from navrl.core.io import atomic_write_json
 from navrl.envs.rough_terrain import SENSING
+
+LIDAR_SENSING = ("range-10", "lidar-100", "lidar-100-to-10")
 
 
 def steps_per_second(env, n: int, seconds: float, action_sampler, trials: int = 5) -> float:
@@ -45,6 +48,9 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=2.0, help="timed seconds per configuration")
     parser.add_argument("--sizes", type=int, nargs="+", default=[1, 64, 1024])
     parser.add_argument("--out", default="benchmarks/results/env_steps.json")
+    parser.add_argument(
+        "--envs", nargs="+", default=["rough-terrain", "lidar-nav"], choices=["rough-terrain", "lidar-nav"]
+    )
     args = parser.parse_args()
 
     from gymnasium.envs.classic_control.cartpole import CartPoleVectorEnv
@@ -54,7 +60,7 @@ def main() -> None:
     reference = steps_per_second(ref_env, 1024, args.seconds, lambda: rng.integers(2, size=1024))
     print(f"reference CartPoleVectorEnv N=1024: {reference:,.0f} steps/s")
     rows = []
-    for sensing in SENSING:
+    for sensing in SENSING if "rough-terrain" in args.envs else ():
         for n in args.sizes:
             env = navrl.make_vec("navrl/RoughTerrain-v0", num_envs=n, sensing=sensing)
             sps = steps_per_second(env, n, args.seconds, lambda n=n: rng.integers(3, size=n))
@@ -67,6 +73,25 @@ def main() -> None:
                 }
             )
             print(f"{sensing:15s} N={n:5d}: {sps:12,.0f} steps/s  ({sps / reference:.3f} x reference)")
+    # navrl/LidarNav-v0 (issue 7): 15 obstacles, per lidar set-up; target >= 100,000 steps/s at N = 1,024, 100 beams
+    for sensing in LIDAR_SENSING if "lidar-nav" in args.envs else ():
+        for n in args.sizes:
+            env = navrl.make_vec("navrl/LidarNav-v0", num_envs=n, sensing=sensing)
+
+            def actions(n: int = n) -> np.ndarray:
+                return np.stack([rng.uniform(0, 1, n), rng.uniform(-1, 1, n)], axis=1).astype(np.float32)
+
+            sps = steps_per_second(env, n, args.seconds, actions)
+            rows.append(
+                {
+                    "env": "navrl/LidarNav-v0",
+                    "sensing": sensing,
+                    "num_envs": n,
+                    "steps_per_s": round(sps),
+                    "ratio_to_reference": sps / reference,
+                }
+            )
+            print(f"LidarNav {sensing:15s} N={n:5d}: {sps:12,.0f} steps/s  ({sps / reference:.3f} x reference)")
     atomic_write_json(
         args.out,
         {

@@ -403,3 +403,41 @@ def test_lidar_nav_100_is_regenerated_byte_for_byte_and_runs_in_evaluate():
     assert [r.outcome for r in ev.records] == ["success"] * 6
     assert all(r.travelled_distance_m >= r.planned_distance_m - 1.0 for r in ev.records)  # 1 m goal radius
     assert all(r.time_s == pytest.approx(0.2 * r.steps) for r in ev.records)
+    from navrl.eval.lidar_nav_results import table_row
+
+    row = table_row("no-obstacles", ev)
+    assert row["success_pct"] == 100.0 and row["collision_pct"] == row["timeout_pct"] == 0.0
+    assert row["path_length_m"] == pytest.approx(np.mean([r.travelled_distance_m for r in ev.records]))
+
+
+def test_optional_progress_term_pays_the_approach():
+    env = LidarNavEnv(scenario="no-obstacles", progress_reward=2.0)
+    env.reset(seed=0, options={"start": (5.0, 0.0, math.pi)})
+    _, r, *_ = env.step(np.array([[1.0, 0.0]], np.float32))  # 0.2 m closer
+    assert r[0] == pytest.approx(-1.0 + 2.0 * 0.2, abs=1e-5)
+    assert env.reward_terms["progress"][0] == pytest.approx(0.4, abs=1e-5)
+    assert LidarNavEnv().config.progress_reward == 0.0  # seed 002's sparse reward by default
+
+
+def test_goal_frame_features_and_a_tiny_sac_run():
+    import torch
+    from stable_baselines3 import SAC
+
+    from navrl.agents.lidar_features import GoalFrameFeatures
+
+    env = LidarNavEnv(scenario="range-15")
+    features = GoalFrameFeatures(env.single_observation_space)
+    obs = np.zeros((1, 15), np.float32)
+    obs[0, :5] = [3.0, 4.0, 0.5, 0.7, -0.2]
+    obs[0, 5:] = -1.0
+    obs[0, 6] = 2.5
+    out = features(torch.as_tensor(obs))[0].numpy()
+    bearing = math.atan2(-4.0, -3.0) - 0.5
+    np.testing.assert_allclose(out[:7], [5 / 30, math.cos(bearing), math.sin(bearing), math.cos(0.5), math.sin(0.5),
+                                         0.7, -0.2], rtol=1e-5)  # fmt: skip
+    assert out[7] == 1.0 and out[8] == pytest.approx(0.5)  # no hit -> max range; 2.5 m of 5 m
+    venv = navrl.make_sb3_vec(ENV_ID, num_envs=4, scenario="range-15")
+    model = SAC("MlpPolicy", venv, learning_starts=16, batch_size=16, device="cpu", seed=0,
+                policy_kwargs={"net_arch": [16], "features_extractor_class": GoalFrameFeatures})  # fmt: skip
+    model.learn(64)
+    assert model.num_timesteps >= 64

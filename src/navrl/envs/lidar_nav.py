@@ -30,7 +30,8 @@ The lidar is chosen by ``sensing`` (:mod:`navrl.sensors.lidar2d`): ``range-10`` 
 ## Rewards
 Seed 002, section 3.1.2, as terms (``info["reward_terms"]``): ``goal`` +100 on reaching the goal,
 ``collision`` -100, ``out_of_bounds`` -50 for leaving the map, ``step`` -1 on every step,
-``timeout`` -50 on the step that reaches the step limit.
+``timeout`` -50 on the step that reaches the step limit. Optional dense term ``progress``:
+``progress_reward`` (0) per metre of approach to the goal (seed 002's 3.2.4 tried dense rewards).
 
 ## Starting State
 Each episode draws a world (``world.obstacles`` = 15 rectangles of 1 to 4 m sides, none within
@@ -132,6 +133,10 @@ class LidarNavConfig:
     """Subtracted on every step (3.1.2)."""
     timeout_penalty: float = 50.0
     """Subtracted on the step that reaches the step limit (3.1.2)."""
+    progress_reward: float = 0.0
+    """Optional dense term: paid per metre the robot comes closer to the goal, taken back when it
+    moves away (a potential difference: an episode earns it for its net approach only). 0 keeps seed 002's sparse
+    reward of 3.1.2; its section 3.2.4 tried dense rewards too, and navrl's training presets use one."""
 
     def __post_init__(self) -> None:
         name = type(self).__name__
@@ -149,7 +154,8 @@ class LidarNavConfig:
         check_range(f"{name}.goal_tolerance_m", self.goal_tolerance_m, 0.0, half, low_open=True)
         check_range(f"{name}.edge_padding_m", self.edge_padding_m, self.vehicle.radius_m, half, high_open=True)
         check_range(f"{name}.centre_padding_m", self.centre_padding_m, self.goal_tolerance_m, 2 * half, low_open=True)
-        for reward in ("goal_reward", "collision_penalty", "out_of_bounds_penalty", "step_penalty", "timeout_penalty"):
+        rewards = ("goal_reward", "collision_penalty", "out_of_bounds_penalty", "step_penalty", "timeout_penalty")
+        for reward in (*rewards, "progress_reward"):
             check_range(f"{name}.{reward}", getattr(self, reward), 0.0)
 
 
@@ -178,6 +184,8 @@ def scenario_config(
 class LidarNavState:
     """What reward and termination terms see after a step (arrays of shape (N,))."""
 
+    distance_prev: NDArray[np.float64]
+    """Distance to the goal before the step [m]."""
     distance: NDArray[np.float64]
     """Distance to the goal [m]."""
     collided: NDArray[np.bool_]
@@ -205,6 +213,10 @@ def _every_step(s: LidarNavState) -> NDArray[np.float64]:
     return np.ones_like(s.distance)
 
 
+def _progress(s: LidarNavState) -> NDArray[np.float64]:
+    return s.distance_prev - s.distance
+
+
 def _timed_out(s: LidarNavState) -> NDArray[np.bool_]:
     return s.last_step & ~s.collided & s.inside & ~s.reached
 
@@ -216,6 +228,7 @@ def reward_terms(c: LidarNavConfig) -> list[RewardTerm]:
         RewardTerm("out_of_bounds", _out_of_bounds, weight=-c.out_of_bounds_penalty),
         RewardTerm("step", _every_step, weight=-c.step_penalty),
         RewardTerm("timeout", _timed_out, weight=-c.timeout_penalty),
+        RewardTerm("progress", _progress, weight=c.progress_reward),
     ]
 
 
@@ -369,8 +382,10 @@ class LidarNavEnv(BatchedEnv):
         self.travelled += np.hypot(x - self.pose[:, 0], y - self.pose[:, 1])
         self.pose = np.stack([x, y, theta], axis=1)
         self.velocity = np.stack([v, omega], axis=1)
+        distance_prev = self.distance
         self.distance = np.hypot(self.goal[:, 0] - x, self.goal[:, 1] - y)
         state = LidarNavState(
+            distance_prev=distance_prev,
             distance=self.distance,
             collided=~self._free(self._rows, x, y),
             inside=inside,

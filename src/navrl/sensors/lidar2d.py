@@ -122,6 +122,39 @@ def min_pool(scan: NDArray[np.float32], factor: int, max_range: float, out: NDAr
             out[k, s] = best if best < max_range else NO_HIT
 
 
+@nb.njit(cache=True, inline="always")
+def _traverse(g: NDArray[np.uint8], px: float, py: float, dx: float, dy: float, reach: float) -> float:
+    """Amanatides-Woo from (px, py) [cells] along the unit (dx, dy): entry distance [cells] of the first
+    occupied cell within ``reach``, or -1. The start cell is not tested."""
+    ny, nx = g.shape
+    ix, iy = math.floor(px), math.floor(py)
+    if dx > 0.0:
+        step_x, t_max_x, t_delta_x = 1, (ix + 1 - px) / dx, 1.0 / dx
+    elif dx < 0.0:
+        step_x, t_max_x, t_delta_x = -1, (ix - px) / dx, -1.0 / dx
+    else:
+        step_x, t_max_x, t_delta_x = 0, math.inf, math.inf
+    if dy > 0.0:
+        step_y, t_max_y, t_delta_y = 1, (iy + 1 - py) / dy, 1.0 / dy
+    elif dy < 0.0:
+        step_y, t_max_y, t_delta_y = -1, (iy - py) / dy, -1.0 / dy
+    else:
+        step_y, t_max_y, t_delta_y = 0, math.inf, math.inf
+    while True:
+        if t_max_x < t_max_y:
+            t = t_max_x
+            ix += step_x
+            t_max_x += t_delta_x
+        else:
+            t = t_max_y
+            iy += step_y
+            t_max_y += t_delta_y
+        if t > reach or ix < 0 or ix >= nx or iy < 0 or iy >= ny:
+            return -1.0  # beyond the range, or off the grid where nothing stands
+        if g[iy, ix] != 0:
+            return t
+
+
 @batch_kernel("x", min_parallel=16)
 def cast_rays(
     grids: NDArray[np.uint8],
@@ -140,7 +173,8 @@ def cast_rays(
     """Ranges ``out[k, j]`` [m] of beam j of robot k on ``grids[world[k]]``; -1 where nothing is hit.
 
     Beam j points at ``theta[k] + beam_j`` (its cos/sin relative to the heading are given). Cells
-    outside the grid are free; a robot whose own cell is occupied reads 0 on every beam.
+    outside the grid are free; the robot must be on the grid; a robot whose own cell is occupied
+    reads 0 on every beam.
     """
     ny, nx = grids.shape[1], grids.shape[2]
     reach = max_range / resolution  # [cells]
@@ -149,41 +183,11 @@ def cast_rays(
         px = (x[k] - x0) / resolution
         py = (y[k] - y0) / resolution
         ct, st = math.cos(theta[k]), math.sin(theta[k])
-        ix0 = math.floor(px)
-        iy0 = math.floor(py)
-        inside = 0 <= ix0 < nx and 0 <= iy0 < ny
+        ix0, iy0 = math.floor(px), math.floor(py)
+        blocked = 0 <= ix0 < nx and 0 <= iy0 < ny and g[iy0, ix0] != 0
         for j in range(cos_beam.shape[0]):
-            if inside and g[iy0, ix0] != 0:
+            if blocked:
                 out[k, j] = 0.0
                 continue
-            dx = ct * cos_beam[j] - st * sin_beam[j]
-            dy = st * cos_beam[j] + ct * sin_beam[j]
-            ix, iy = ix0, iy0
-            if dx > 0.0:
-                step_x, t_max_x, t_delta_x = 1, (ix + 1 - px) / dx, 1.0 / dx
-            elif dx < 0.0:
-                step_x, t_max_x, t_delta_x = -1, (ix - px) / dx, -1.0 / dx
-            else:
-                step_x, t_max_x, t_delta_x = 0, math.inf, math.inf
-            if dy > 0.0:
-                step_y, t_max_y, t_delta_y = 1, (iy + 1 - py) / dy, 1.0 / dy
-            elif dy < 0.0:
-                step_y, t_max_y, t_delta_y = -1, (iy - py) / dy, -1.0 / dy
-            else:
-                step_y, t_max_y, t_delta_y = 0, math.inf, math.inf
-            hit = NO_HIT
-            while True:
-                if t_max_x < t_max_y:
-                    t = t_max_x
-                    ix += step_x
-                    t_max_x += t_delta_x
-                else:
-                    t = t_max_y
-                    iy += step_y
-                    t_max_y += t_delta_y
-                if t > reach or ix < 0 or ix >= nx or iy < 0 or iy >= ny:
-                    break  # beyond the range, or off the grid where nothing stands
-                if g[iy, ix] != 0:
-                    hit = t * resolution
-                    break
-            out[k, j] = hit
+            t = _traverse(g, px, py, ct * cos_beam[j] - st * sin_beam[j], st * cos_beam[j] + ct * sin_beam[j], reach)
+            out[k, j] = t * resolution if t >= 0.0 else NO_HIT

@@ -1,17 +1,24 @@
 # Hyper-parameter presets for navrl/LidarNav-v0 (issue 7, seed 002), per algorithm.
+# Train with: python -m navrl.agents.lidar_nav_train --algo sac --scenario lidar-15 --minutes 10 --out DIR
+# (it resolves GoalFrameFeatures, navrl.agents.lidar_features: the goal's distance and bearing from
+# the observation; without it SAC and PPO stayed below 10 % success in 1 M steps). `navrl train`
+# finds extractors in navrl.agents.extractors only, so it needs GoalFrameFeatures exported there.
 # The scenario is chosen by sensing plus, for seed 002's "no obstacles" case, an env override:
 #   navrl train --env navrl/LidarNav-v0 --algo sac --sensing lidar-100            # lidar-15
 #   navrl train --env navrl/LidarNav-v0 --algo sac --sensing lidar-100-to-10      # lidar-15-down-10
 #   navrl train --env navrl/LidarNav-v0 --algo sac --sensing range-10             # range-15
 #   navrl train --env navrl/LidarNav-v0 --algo sac --sensing range-10 --set env.scenario=no-obstacles
 # Seed 002 trained with SB3 defaults for 2 M steps; these are sized for 10 minutes on a 2-core CPU:
-# a batched env, small MLPs on one torch thread (DESIGN.md, "Speed facts").
+# a batched env, small MLPs on one torch thread (DESIGN.md, "Speed facts"). Training adds a dense
+# progress term (2 per metre of approach; seed 002's 3.2.4 tried dense rewards): with the sparse
+# reward alone PPO learned in 300k steps only to stand still (0 % success, every episode timed out).
 env_id: navrl/LidarNav-v0
 
 sac:
   num_envs: 32
   torch_threads: 1
   eval_test_set: lidar-nav-100
+  env: {progress_reward: 2.0}
   hyperparams:
     learning_rate: 1.0e-3
     buffer_size: 300000
@@ -21,12 +28,13 @@ sac:
     gradient_steps: 2
     gamma: 0.99
     tau: 0.01
-    policy_kwargs: {net_arch: [128, 128]}
+    policy_kwargs: {net_arch: [128, 128], features_extractor_class: GoalFrameFeatures}
 
 ppo:
   num_envs: 256
   torch_threads: 1
   eval_test_set: lidar-nav-100
+  env: {progress_reward: 2.0}
   hyperparams:
     n_steps: 64
     batch_size: 4096
@@ -35,4 +43,4 @@ ppo:
     gamma: 0.99
     gae_lambda: 0.95
     ent_coef: 0.0
-    policy_kwargs: {net_arch: [128, 128]}
+    policy_kwargs: {net_arch: [128, 128], features_extractor_class: GoalFrameFeatures}
