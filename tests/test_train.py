@@ -153,16 +153,20 @@ def test_feature_extractors_by_name():
 
 
 def test_shipped_agents_load_by_name_and_match_their_env():
+    import gymnasium as gym
     import pytest
 
     import navrl
-    from navrl.agents.agent_file import AgentPolicy, resolve_agent, shipped_agents
+    from navrl.agents.agent_file import AgentPolicy, read_meta, resolve_agent, shipped_agents
     from navrl.planners.registry import make_planner
 
     shipped = shipped_agents()
-    assert set(shipped) >= {"ppo-zero", "ppo-immediate", "ppo-local-centered", "ppo-local-ahead"}
+    rough = ("ppo-zero", "ppo-immediate", "ppo-local-centered", "ppo-local-ahead")
+    assert set(shipped) >= set(rough)
     for name, path in shipped.items():
         assert path.stat().st_size < 1_000_000, f"{name} is not a small file"
+        assert read_meta(path)["env_id"] in gym.registry
+    for name in rough:
         agent, sensing = make_planner(f"agent:{name}")
         assert isinstance(agent, AgentPolicy) and sensing == agent.meta["sensing"]
         env = navrl.make_vec("navrl/RoughTerrain-v0", num_envs=3, sensing=sensing)
@@ -170,5 +174,5 @@ def test_shipped_agents_load_by_name_and_match_their_env():
         obs, _ = env.reset(seed=1)
         actions = agent.act(obs, env.planner_info())
         assert actions.shape == (3,) and env.single_action_space.contains(int(actions[0]))
-    with pytest.raises(ValueError, match=r"'ppo-nope' is neither an agent file nor a shipped agent; shipped: ppo-"):
+    with pytest.raises(ValueError, match=r"'ppo-nope' is neither an agent file nor a shipped agent; shipped: .*ppo"):
         resolve_agent("ppo-nope")

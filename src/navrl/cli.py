@@ -1,4 +1,4 @@
-"""The ``navrl`` command line: ``navrl demo | eval | testset | train | plot | envs | terrain``.
+"""The ``navrl`` command line: ``navrl demo | eval | testset | train | export | plot | envs | terrain``.
 
 - ``navrl demo``: the main job on its embedded defaults. It evaluates the shipped agents and every
   baseline on the ``rough-terrain-100`` test set (each at its own sensing range), prints seed
@@ -6,7 +6,8 @@
 - ``navrl eval``: policies on a test set, both seeds' tables, a report folder.
 - ``navrl testset generate|show NAME``: regenerate or describe a shipped test set.
 - ``navrl train``: train an agent (presets, overrides, checkpoints, ``--resume``); ``navrl plot``:
-  training curves of run folders.
+  training curves of run folders; ``navrl export RUN --name NAME``: a run's best agent with its
+  training record (how the shipped agents were made).
 - ``navrl envs``: the table of registered environments.
 - ``navrl terrain``: generate a terrain, print its statistics and save its heatmap.
 """
@@ -80,6 +81,11 @@ def main(argv: list[str] | None = None) -> int:
     terrain.add_argument("--cell-m", type=float, default=0.1)
     terrain.add_argument("--out", type=Path, default=Path("runs/terrain.png"))
 
+    export = sub.add_parser("export", help="copy a run's best agent, with its training record, under a name")
+    export.add_argument("run", type=Path, help="run folder of navrl train")
+    export.add_argument("--name", required=True, help="agent name (the file is NAME.zip)")
+    export.add_argument("--out", type=Path, default=None, help="folder (default: the package's shipped agents)")
+
     args = parser.parse_args(argv)
     try:
         if args.command == "demo":
@@ -92,6 +98,11 @@ def main(argv: list[str] | None = None) -> int:
             return _testset(args)
         if args.command == "train":
             return _train(args)
+        if args.command == "export":
+            from navrl.agents.agent_file import SHIPPED_DIR, export_agent
+
+            print(f"wrote {export_agent(args.run, args.name, args.out or SHIPPED_DIR)}")
+            return 0
         if args.command == "plot":
             from navrl.viz.curves import plot_runs
 

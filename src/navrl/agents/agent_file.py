@@ -58,11 +58,45 @@ def save_agent(model: Any, path: str | Path, meta: dict[str, Any]) -> Path:
         model.save(tmp)
         with zipfile.ZipFile(tmp, "a") as archive:
             archive.writestr(META_NAME, json.dumps({"navrl_version": navrl.__version__, **meta}, indent=1))
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; an agent file is meant to be shared
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+def export_agent(run: str | Path, name: str, out_dir: str | Path = SHIPPED_DIR) -> Path:
+    """Copy a run's ``best_model.zip`` to ``out_dir/NAME.zip`` with its training record in the metadata.
+
+    The record (``meta["training"]``): the run's resolved config, its steps, the wall time it took
+    (last ``time/elapsed_s`` of ``progress.csv``) and the best evaluation success. This is how the
+    agents in ``navrl/agents/shipped/`` were made (``navrl export RUN --name NAME``).
+    """
+    import csv
+
+    import yaml
+
+    run = Path(run)
+    best = run / "best_model.zip"
+    if not best.is_file():
+        raise ValueError(f"{run} has no best_model.zip (was it trained with an evaluation test set?)")
+    if not name or not all(c.isalnum() or c in "-_" for c in name):
+        raise ValueError(f"agent name must be letters, digits, '-' or '_'; got {name!r}")
+    config = yaml.safe_load((run / "config.yaml").read_text())
+    with (run / "progress.csv").open(newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r.get("time/elapsed_s")]
+    evals = [float(r["eval/success_rate"]) for r in rows if r.get("eval/success_rate")]
+    model, meta = load_model(best)
+    meta = {**meta, "name": name}
+    meta["training"] = {
+        "config": config["config"],
+        "git_commit": config.get("git_commit", "unknown"),
+        "best_eval_success": max(evals) if evals else None,
+        "steps": meta["timesteps"],
+        "wall_s": float(rows[-1]["time/elapsed_s"]) if rows else None,
+    }
+    return save_agent(model, Path(out_dir) / f"{name}.zip", meta)
 
 
 def read_meta(path: str | Path) -> dict[str, Any]:

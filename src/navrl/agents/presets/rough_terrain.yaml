@@ -19,20 +19,22 @@ ppo:
     ent_coef: 0.01
     policy_kwargs: {net_arch: [64, 64]}
   sensing:
-    # A small CNN for the metric elevation patch (navrl.agents.extractors). One torch thread: a
-    # second one gains nothing here and collapses when anything else uses the CPU.
-    local-centered:
+    # The elevation patch through a patch embedding (navrl.agents.extractors, layout "patchify":
+    # one 4 x 4 stride-4 convolution, 8 channels, then the Linear): ~3x cheaper to train than the
+    # three-convolution "coarse" CNN, which the learner's time decides here. Two epochs over
+    # 4,096-sample minibatches at twice the learning rate: half the update time for the same
+    # success after 300k steps (issue 4 note). One torch thread: a second one gains little and
+    # collapses when anything else uses the CPU.
+    local-centered: &patch_policy
       hyperparams:
+        n_epochs: 2
+        batch_size: 4096
+        learning_rate: 6.0e-4
         policy_kwargs:
           net_arch: [64, 64]
           features_extractor_class: PatchStateExtractor
-          features_extractor_kwargs: {layout: coarse, channels: [8, 16, 16]}
-    local-ahead:
-      hyperparams:
-        policy_kwargs:
-          net_arch: [64, 64]
-          features_extractor_class: PatchStateExtractor
-          features_extractor_kwargs: {layout: coarse, channels: [8, 16, 16]}
+          features_extractor_kwargs: {layout: patchify, channels: [8]}
+    local-ahead: *patch_policy
 
 a2c:
   num_envs: 256
