@@ -234,3 +234,50 @@ def test_coarse_layout_and_bad_layout():
     small = gym.spaces.Dict({"patch": gym.spaces.Box(-4, 4, (1, 3, 3), np.float32)})
     with pytest.raises(ValueError, match=r"at least 4 x 4 cells for the 'patchify' CNN; got 3 x 3"):
         PatchStateExtractor(small, layout="patchify")
+
+
+def test_reused_rollout_buffer_gives_sb3s_samples():
+    import gymnasium as gym
+    import numpy as np
+    import torch as th
+    from stable_baselines3.common.buffers import DictRolloutBuffer
+
+    from navrl.agents.buffers import ReusedDictRolloutBuffer
+
+    space = gym.spaces.Dict(
+        {"patch": gym.spaces.Box(-4, 4, (1, 8, 8), np.float32), "state": gym.spaces.Box(-1, 1, (3,), np.float32)}
+    )
+    buffers = [
+        cls(4, space, gym.spaces.Discrete(3), "cpu", gae_lambda=0.9, gamma=0.99, n_envs=5)
+        for cls in (DictRolloutBuffer, ReusedDictRolloutBuffer)
+    ]
+    rng = np.random.default_rng(0)
+    for rollout in range(3):  # several rollouts: the reused memory must not leak old data
+        for b in buffers:
+            b.reset()
+        for _ in range(4):
+            obs = {k: rng.normal(size=(5, *s.shape)).astype(np.float32) for k, s in space.spaces.items()}
+            step = (
+                rng.integers(0, 3, 5),
+                rng.normal(size=5).astype(np.float32),
+                rng.random(5) < 0.2,
+                th.tensor(rng.normal(size=(5, 1)), dtype=th.float32),
+                th.tensor(rng.normal(size=5), dtype=th.float32),
+            )
+            for b in buffers:
+                b.add(obs, *step)
+        for b in buffers:
+            b.compute_returns_and_advantage(th.zeros(5, 1), np.zeros(5, bool))
+        samples = []
+        for b in buffers:
+            np.random.seed(rollout)  # noqa: NPY002  (SB3 shuffles with the global numpy generator)
+            samples.append([s for _epoch in range(2) for s in b.get(7)])
+        for ours, theirs in zip(*samples, strict=True):
+            for key in space.spaces:
+                assert th.equal(ours.observations[key], theirs.observations[key])
+            for field in ("actions", "old_values", "old_log_prob", "advantages", "returns"):
+                assert th.equal(getattr(ours, field), getattr(theirs, field))
+    reused = buffers[1]
+    assert all(np.shares_memory(reused.observations[k], reused._flat[k]) for k in reused._flat)  # no new copies
+    reused.reset()
+    assert all(reused.observations[k] is reused._steps[k] for k in reused._steps)

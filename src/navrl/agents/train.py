@@ -190,6 +190,10 @@ def build_model(config: TrainConfig, venv: Any) -> Any:
         policy = "MultiInputPolicy" if is_dict else "MlpPolicy"
     hyper = dict(config.hyperparams)
     hyper["policy_kwargs"] = _policy_kwargs(hyper.get("policy_kwargs", {}))
+    if is_dict and config.algo in ("ppo", "a2c") and "rollout_buffer_class" not in hyper:
+        from navrl.agents.buffers import ReusedDictRolloutBuffer
+
+        hyper["rollout_buffer_class"] = ReusedDictRolloutBuffer  # same samples, ~10 % faster rollouts
     try:
         return entry.cls(policy, venv, seed=config.seed, device="cpu", verbose=0, **hyper)
     except TypeError as err:
