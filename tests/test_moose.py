@@ -395,3 +395,20 @@ def test_greedy_and_a_star_drive_the_moose_with_wheel_speeds():
             if done.all():
                 break
         assert done.all() and list(outcomes.values()).count("success") >= 3, (policy.name, outcomes)
+
+
+def test_the_shipped_policy_drives_the_moose_from_its_own_sensors():
+    from navrl.agents.agent_file import AgentPolicy, shipped_agents
+
+    assert {"moose-ppo", "moose-ppo-no-curriculum", "moose-a2c-paper"} <= set(shipped_agents())
+    policy = AgentPolicy("moose-ppo")
+    assert policy.name == "agent:moose-ppo" and policy.sensing == "lidar-body" and not policy.privileged
+    env = MooseEnv(num_envs=4, sensing=policy.sensing)
+    obs, _ = env.reset(seed=0)
+    policy.check_env(ID, env.single_observation_space)
+    start = env.distance.copy()
+    for _ in range(40):
+        actions = policy.act(obs, env.planner_info())
+        assert actions.shape == (4, 2) and np.all(np.abs(actions) <= 1.0)
+        obs, *_ = env.step(np.clip(actions, -1.0, 1.0).astype(np.float32))
+    assert np.mean(start - env.distance) > 5.0  # it heads for its goals (40 steps: 16 s, up to 19 m)

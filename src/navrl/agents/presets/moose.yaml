@@ -1,6 +1,6 @@
 # Hyper-parameter presets for navrl/Moose-v0 (issue 6, seed 003), per algorithm.
 # Every value can be overridden: navrl train --env navrl/Moose-v0 --algo ppo --sensing lidar-body \
-#   --set env.curriculum.enabled=false --set env.stuck=displacement ...
+#   --set env.curriculum.enabled=false --set env.stuck=progress ...
 # so each of issue 6's changes (curriculum, stuck detector, shaping, algorithm, observation frame)
 # is measured on its own against this file's defaults.
 env_id: navrl/Moose-v0
@@ -25,9 +25,12 @@ a2c:
     ent_coef: 0.01
     policy_kwargs: {net_arch: [64, 64]}
 
-# navrl's learner: PPO on the body-frame observation with the lidar (--sensing lidar-body), the
-# success-driven curriculum of near goals on gentle copies of the worlds, and the progress stuck
-# detector (slow climbs go on); seed 003's reward unchanged (shaping_weight 0).
+# navrl's learner: PPO on the body-frame observation with the lidar (--sensing lidar-body) and
+# the success-driven curriculum of near goals on gentle copies of the worlds; seed 003's reward
+# and stuck detector unchanged. Measured on moose-10x10 (2.5 M steps each, README "Moose-v0"):
+# the body frame is what makes learning work (PPO on seed 003's absolute coordinates: 0 %); the
+# progress stuck detector (env.stuck=progress) lets slow climbs go on but scores lower (86 vs 91 %)
+# under the protocol's own stuck rule, so it is off here.
 ppo:
   num_envs: 128
   torch_threads: 1
@@ -36,7 +39,6 @@ ppo:
   checkpoint_every: 250000
   env:
     pool: {size: 8, refresh_every_steps: 20000}
-    stuck: progress
     curriculum: {enabled: true, window_episodes: 200, promote_success: 0.7}
   hyperparams:
     n_steps: 64
@@ -46,24 +48,4 @@ ppo:
     gamma: 0.99
     gae_lambda: 0.95
     ent_coef: 0.0
-    policy_kwargs: {net_arch: [64, 64]}
-
-sac:
-  num_envs: 32
-  torch_threads: 1
-  eval_test_set: moose-10x10
-  eval_every: 100000
-  checkpoint_every: 100000
-  env:
-    pool: {size: 8, refresh_every_steps: 20000}
-    stuck: progress
-    curriculum: {enabled: true, window_episodes: 200, promote_success: 0.7}
-  hyperparams:
-    learning_rate: 3.0e-4
-    buffer_size: 300000
-    learning_starts: 5000
-    batch_size: 256
-    train_freq: 1
-    gradient_steps: 1
-    gamma: 0.99
     policy_kwargs: {net_arch: [64, 64]}

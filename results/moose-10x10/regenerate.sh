@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Regenerates results/moose-10x10 (issue 6): trains the learned policies, ships them, evaluates
+# every method on the moose-10x10 test set. Run from the repository root. Each training run
+# takes 4 to 10 minutes on the 2-core development machine (A2C: ~10 min for 3 M steps).
+# The last command alone (navrl eval with the shipped agents) regenerates the table exactly.
+set -euo pipefail
+navrl=.venv/bin/navrl
+train() { nice -n 5 "$navrl" train --env navrl/Moose-v0 --no-progress "$@"; }
+
+# seed 003's A2C as it was (preset a2c: lr 1e-4, gamma 0.99, entropy 0.01, [64, 64], ~100 k steps
+# per map cycling through maps, the paper's observation, reward and stuck detector), 3 M steps
+train --algo a2c --sensing lidar --timesteps 3000000 --set eval_every=1000000 --out runs/moose-a2c-paper
+# navrl's learner (preset ppo): PPO, body-frame observation + lidar, curriculum, seed 003's stuck detector
+train --algo ppo --sensing lidar-body --timesteps 2500000 --set eval_every=500000 --out runs/moose-ppo
+# the same without the curriculum
+train --algo ppo --sensing lidar-body --timesteps 2500000 --set eval_every=500000 \
+    --set env.curriculum.enabled=false --out runs/moose-ppo-no-curriculum
+
+if [[ ${ABLATIONS:-0} == 1 ]]; then  # the README's one-change-at-a-time runs (success from their evaluations)
+    train --algo ppo --sensing lidar-body --timesteps 2500000 --set eval_every=500000 \
+        --set env.stuck=progress --out runs/moose-ppo-progress-stuck
+    train --algo ppo --sensing lidar-body --timesteps 2500000 --set eval_every=500000 \
+        --set env.stuck=progress --set env.curriculum.enabled=false --out runs/moose-ppo-progress-stuck-no-curriculum
+    train --algo ppo --sensing lidar --timesteps 2500000 --set eval_every=500000 \
+        --set env.stuck=progress --out runs/moose-ppo-world-frame
+    train --algo a2c --sensing lidar-body --timesteps 2500000 --set eval_every=500000 \
+        --set env.stuck=progress --set env.curriculum.enabled=true --out runs/moose-a2c-fixed
+fi
+
+py=.venv/bin/python
+$py results/moose-10x10/ship_agent.py runs/moose-a2c-paper/final_model.zip moose-a2c-paper
+$py results/moose-10x10/ship_agent.py runs/moose-ppo/final_model.zip moose-ppo
+$py results/moose-10x10/ship_agent.py runs/moose-ppo-no-curriculum/final_model.zip moose-ppo-no-curriculum
+
+"$navrl" eval --test-set moose-10x10 --policy greedy --policy a-star --policy agent:moose-a2c-paper \
+    --policy agent:moose-ppo-no-curriculum --policy agent:moose-ppo --out results/moose-10x10
