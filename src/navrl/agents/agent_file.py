@@ -28,6 +28,9 @@ import navrl
 
 META_NAME = "navrl.json"
 SHIPPED_DIR = Path(__file__).parent / "shipped"
+NOT_SAVED = ("_last_obs", "_last_original_obs", "_last_episode_starts")
+"""Model attributes left out of agent files: the last batch of observations (1 MB for 256 robots
+with a 32 x 32 patch) only resumes a rollout, and a resumed run starts from a fresh env anyway."""
 
 
 def shipped_agents() -> dict[str, Path]:
@@ -55,7 +58,7 @@ def save_agent(model: Any, path: str | Path, meta: dict[str, Any]) -> Path:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".zip")
     os.close(fd)
     try:
-        model.save(tmp)
+        model.save(tmp, exclude=list(NOT_SAVED))
         with zipfile.ZipFile(tmp, "a") as archive:
             archive.writestr(META_NAME, json.dumps({"navrl_version": navrl.__version__, **meta}, indent=1))
         os.chmod(tmp, 0o644)  # mkstemp makes it private; an agent file is meant to be shared
