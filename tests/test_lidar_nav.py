@@ -441,3 +441,19 @@ def test_goal_frame_features_and_a_tiny_sac_run():
                 policy_kwargs={"net_arch": [16], "features_extractor_class": GoalFrameFeatures})  # fmt: skip
     model.learn(64)
     assert model.num_timesteps >= 64
+
+
+def test_shipped_lidar_nav_agents_load_and_act():
+    from navrl.agents.agent_file import AgentPolicy, shipped_agents
+
+    names = [name for name in shipped_agents() if name.startswith("lidar-nav-")]  # lidar-nav-ALGO-SCENARIO
+    scenarios = {n.split("-", 3)[3] for n in names}
+    assert scenarios == set(SCENARIOS), names
+    for name in names:
+        policy = AgentPolicy(name)
+        scenario = name.split("-", 3)[3]
+        env = LidarNavEnv(num_envs=3, scenario=scenario)
+        policy.check_env(ENV_ID, env.single_observation_space)
+        obs, _ = env.reset(seed=0)
+        actions = policy.act(obs, env.planner_info())
+        assert env.action_space.contains(np.asarray(actions, np.float32))

@@ -82,6 +82,12 @@ def run(agents: dict[str, list[str]], test_set_name: str = "lidar-nav-100") -> t
         for policy in [*policies, DWA()]:
             ev = evaluate(policy, test_set, sensing=fields["sensing"], overrides={"scenario": scenario})
             rows.append(table_row(scenario, ev))
+            if hasattr(policy, "meta"):  # a trained agent: its algorithm, and which file
+                rows[-1]["method"] = policy.meta["algo"].upper()
+                rows[-1]["agent"] = policy.path.stem
+            else:
+                rows[-1]["method"] = "DWA"
+                rows[-1]["agent"] = ""
             evaluations.append((scenario, ev))
             r = rows[-1]
             print(

@@ -78,10 +78,6 @@ class OccupancyWorldConfig:
     def origin(self) -> tuple[float, float]:
         return self.bounds_m[0], self.bounds_m[1]
 
-    @property
-    def max_obstacles(self) -> int:
-        return self.obstacles
-
 
 def obstacle_cells(config: OccupancyWorldConfig, world_id: int, keep_clear: tuple[float, float]) -> NDArray[np.int64]:
     """The obstacles of world ``world_id`` as cell rectangles ``(K, 4)``: ix0, iy0, ix1, iy1 (end exclusive).
