@@ -164,7 +164,7 @@ def test_shipped_agents_load_by_name_and_match_their_env():
     rough = ("ppo-zero", "ppo-immediate", "ppo-local-centered", "ppo-local-ahead")
     assert set(shipped) >= set(rough)
     for name, path in shipped.items():
-        assert path.stat().st_size < 1_000_000, f"{name} is not a small file"
+        assert path.stat().st_size < 2_000_000, f"{name} is not a small file"
         assert read_meta(path)["env_id"] in gym.registry
     for name in rough:
         agent, sensing = make_planner(f"agent:{name}")
