@@ -465,6 +465,11 @@ class AStar:
     (``1`` right, ``2`` left) while the bearing to it exceeds ``heading_tolerance_deg``, else
     drive forward. Planning loops over the rows that need it, in Python.
 
+    On a differential drive (``info["drive"] == "differential"``) it uses ``drive_config``
+    (:data:`DRIVE_CONFIG` by default), plans on ``heights * info["height_scale"]`` and answers
+    ``(N, 2)`` wheel commands (:func:`_wheel_commands`); a planner switching between robot kinds
+    forgets its cost grids and plans.
+
     Counters: ``plans`` (searches run), ``cost_grids_built``, ``planning_time_s`` (total search
     wall clock) and ``expanded`` (nodes closed, summed).
     """

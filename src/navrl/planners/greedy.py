@@ -145,6 +145,18 @@ class Greedy:
 
     With zero-range sensing the tilt warns too late on these steep hills: the controller is no
     better than bearing-only beyond the sampling noise (~1.5 points at 1000 episodes).
+
+    **Differential drive** (``info["drive"] == "differential"``, ``navrl/Moose-v0``): the same
+    rules with the ``drive_*`` thresholds, reading roll, pitch (IMU), pose (GPS and IMU yaw) and
+    the goal position from ``info`` (the Moose observation is not laid out as the grid-yaw one),
+    and answering ``(N, 2)`` wheel commands: forward is ``[drive_forward, drive_forward]``, a
+    turn rotates in place (by the heading error under heading control, capped at the top yaw
+    rate; by ``turn_step_deg`` in recovery and escape). Defaults from runs on training episodes
+    (``navrl.make_vec("navrl/Moose-v0", num_envs=64, sensing="zero")``, reset seed 5), success
+    out of 64: inclination threshold 20 deg: 9, 25: 37 (it turns away from every slope), 30: 55,
+    40: 57 (40 hardly fires before the 35 deg roll limit, so the rule would be idle); stuck window
+    24 steps: 49, 10 steps: 55 (the escape starts before the env's 10 s stuck rule ends the
+    episode). On moose-10x10: 84 %.
     """
 
     name = "greedy"
