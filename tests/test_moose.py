@@ -8,6 +8,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env as gym_check_env
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import navrl
@@ -412,3 +414,35 @@ def test_the_shipped_policy_drives_the_moose_from_its_own_sensors():
         assert actions.shape == (4, 2) and np.all(np.abs(actions) <= 1.0)
         obs, *_ = env.step(np.clip(actions, -1.0, 1.0).astype(np.float32))
     assert np.mean(start - env.distance) > 5.0  # it heads for its goals (40 steps: 16 s, up to 19 m)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    gx=st.floats(-0.8, 0.8),
+    gy=st.floats(-0.8, 0.8),
+    x=st.floats(5.0, 55.0),
+    y=st.floats(5.0, 55.0),
+    height=st.floats(0.1, 5.0),
+    azimuth=st.floats(-math.pi, math.pi),
+    elevation=st.floats(-1.4, 0.5),
+)
+def test_a_ray_meets_a_plane_where_geometry_says(gx, gy, x, y, height, azimuth, elevation):
+    """On a plane the bilinear surface is the plane itself: the cast matches the line-plane intersection."""
+    from navrl.sensors.lidar3d import cast_ray
+
+    h = plane(gx, gy) + 50.0
+    pz = gx * x + gy * y + 50.0 + height
+    ce = math.cos(elevation)
+    d = np.array([ce * math.cos(azimuth), ce * math.sin(azimuth), math.sin(elevation)])
+    t = cast_ray(h, 1.0, 0.0, 0.0, 1.0, x, y, pz, *d, 30.0)
+    denom = d[2] - gx * d[0] - gy * d[1]  # d/dt of (ray z - plane z); the ray starts above the plane
+    expected = height / -denom if denom < -1e-9 else math.inf
+    end = np.array([x, y]) + min(expected, 30.0) * d[:2]
+    inside = bool(np.all((end > 0.01) & (end < 59.99)))
+    outside = bool(np.any((end < -0.01) | (end > 60.01)))
+    if expected < 29.99 and inside:
+        # heights are float32 (~4e-6 m at 100 m): the error in range grows as the ray grazes the plane
+        assert t == pytest.approx(expected, abs=1e-6 + 2e-5 / -denom)
+    elif expected > 30.01 or outside:
+        assert t == -1.0
+    assert t <= 30.0
