@@ -1,14 +1,14 @@
 """PPO on navrl/RoughTerrain-v0 two ways, same number of steps: SB3 defaults vs navrl's pipeline.
 
-Run: ``.venv/bin/python benchmarks/train_speed.py [--timesteps 200000] [--sensing local-ahead]``
+Run: ``.venv/bin/python benchmarks/train_speed.py [--timesteps 300000] [--sensing local-ahead]`` (about 7 minutes)
 
 - reference: SB3's PPO with its defaults (``MultiInputPolicy``/``MlpPolicy``, n_steps 2048,
   batch 64, 10 epochs) on a ``DummyVecEnv`` of 8 single navrl envs (``gymnasium.make``);
 - navrl: ``navrl train``'s preset on the env's batched SB3 face (same construction as
   ``navrl train``, without its checkpoints and evaluations).
 
-Both are timed from building the env to the end of ``learn`` (world generation included), then
-evaluated alike.
+Both are timed from building the env to the end of ``learn`` (world generation included), after
+a warm-up that neither side is charged for, then evaluated alike.
 
 Reports steps/s of each, their ratio (issue 4's goal: >= 20) and the success each reached on
 ``rough-terrain-100`` (speed must not be bought by learning less). Writes
@@ -36,6 +36,18 @@ def _success(model, sensing: str) -> float:
     policy = AgentPolicy.from_model(model, {"name": "ppo", "sensing": sensing, "algo": "ppo"})
     result = evaluate(policy, load_test_set("rough-terrain-100"), sensing=sensing)
     return float(np.mean([r.success for r in result.records]))
+
+
+def _warm_up(sensing: str) -> None:
+    """Pay the one-time costs of a process before either side is timed: loading the numba kernels
+    from their cache and torch's lazy import of its compiler stack on the first optimizer (~2 s).
+    Otherwise whichever side runs first pays them."""
+    import torch
+
+    env = navrl.make_vec("navrl/RoughTerrain-v0", num_envs=2, sensing=sensing)
+    env.reset(seed=0)
+    env.step(np.zeros(2, np.int64))
+    torch.optim.Adam([torch.zeros(1, requires_grad=True)])
 
 
 def reference(timesteps: int, sensing: str, seed: int) -> dict:
@@ -73,11 +85,12 @@ def pipeline(timesteps: int, sensing: str, seed: int) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--timesteps", type=int, default=200_000)
+    parser.add_argument("--timesteps", type=int, default=300_000)
     parser.add_argument("--sensing", default="local-ahead")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", default="benchmarks/results/train_speed.json")
     args = parser.parse_args()
+    _warm_up(args.sensing)
     ours = pipeline(args.timesteps, args.sensing, args.seed)
     print(f"navrl pipeline: {ours['steps_per_s']:,.0f} steps/s, success {ours['success']:.2f}", flush=True)
     ref = reference(args.timesteps, args.sensing, args.seed)

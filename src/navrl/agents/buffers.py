@@ -5,8 +5,9 @@ copies every observation twice on ``add`` (``np.array``, then into its slot) and
 arrays by flattened copies on ``get``. With 256 robots, 32 steps and a 32 x 32 float patch that
 is 32 MB of new memory per rollout, whose pages the kernel faults in and zeroes on first write
 while the rollout runs. :class:`ReusedDictRolloutBuffer` allocates its observation arrays once,
-writes each observation once, and flattens into a second set of arrays that it also keeps.
-Everything else (advantages, returns, sampling) is SB3's own code.
+writes each observation once, flattens into a second set of arrays that it also keeps, and turns
+minibatches into tensors without a second copy (SB3's ``_get_samples`` indexes with an index
+array, which already copies). Everything else (advantages, returns, sampling) is SB3's own code.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from collections.abc import Generator
 from typing import Any
 
 import numpy as np
+import torch as th
 from stable_baselines3.common.buffers import DictRolloutBuffer
 from stable_baselines3.common.type_aliases import DictRolloutBufferSamples
 
@@ -60,6 +62,11 @@ class ReusedDictRolloutBuffer(DictRolloutBuffer):
             # the base class flattens self.observations: hand it the flat arrays as (n, 1, ...) views
             self.observations = {k: v[:, None] for k, v in self._flat.items()}
         yield from super().get(batch_size)
+
+
+    def to_torch(self, array: np.ndarray, copy: bool = True) -> th.Tensor:
+        # only called on fresh arrays (fancy-indexed minibatches), so sharing their memory is safe
+        return th.as_tensor(array, device=self.device)
 
 
 __all__ = ["ReusedDictRolloutBuffer"]
