@@ -395,7 +395,7 @@ def test_lidar_nav_100_is_regenerated_byte_for_byte_and_runs_in_evaluate():
     assert ts.to_json() == shipped_path("lidar-nav-100").read_text()
     shipped = load_test_set("lidar-nav-100")
     starts = np.array([c.start for c in shipped.cases])
-    assert len(shipped.cases) == 100 and shipped.worlds == list(range(100))
+    assert len(shipped.cases) == 100 and shipped.worlds == list(range(10))
     assert np.all(np.abs(starts[:, :2]) <= 27.0) and np.all(np.hypot(*starts[:, :2].T) >= 10.0)
     assert all(c.goal == (0.0, 0.0) for c in shipped.cases)
     few = dataclasses.replace(shipped, cases=shipped.cases[:6])

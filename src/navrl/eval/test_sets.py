@@ -10,8 +10,8 @@ Shipped sets (:data:`DEFINITIONS`):
 
 - ``rough-terrain-100``: 100 test positions (seed 000, "evaluated on 100 test positions"),
   10 worlds x 10 cases of ``navrl/RoughTerrain-v0`` at its default terrain.
-- ``lidar-nav-100``: seed 002's lidar navigation, 100 unseen ``navrl/LidarNav-v0`` worlds x 1 start
-  each, goal (0, 0); run per scenario (``scenario="no-obstacles"`` keeps the starts and drops
+- ``lidar-nav-100``: seed 002's lidar navigation, 10 unseen ``navrl/LidarNav-v0`` worlds x 10
+  starts, goal (0, 0); run per scenario (``scenario="no-obstacles"`` keeps the starts and drops
   the obstacles).
 - ``moose-10x10``: seed 003's protocol, 10 terrain maps x 10 runs of ``navrl/Moose-v0`` at its
   default terrain (200 m x 200 m, 1 m cells, one Perlin octave of 10 m amplitude and 0.04
@@ -134,10 +134,10 @@ DEFINITIONS: dict[str, TestSetDefinition] = {
     "lidar-nav-100": TestSetDefinition(
         env_id="navrl/LidarNav-v0",
         env_options={"world": {"seed": 1_000_002}},
-        worlds=100,
-        cases_per_world=1,
+        worlds=10,
+        cases_per_world=10,
         seed=2002,
-        description="seed 002: 100 unseen worlds of 15 random rectangles, one start each, goal (0, 0); "
+        description="seed 002: 10 unseen worlds of 15 random rectangles x 10 starts, goal (0, 0); "
         "the scenario (sensing, obstacles) is the caller's",
         sensing="range-10",
     ),
