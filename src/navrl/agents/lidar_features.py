@@ -24,6 +24,9 @@ class GoalFrameFeatures(BaseFeaturesExtractor):
     the lidar's maximum range (the observation space's upper bound), "no hit" (-1) becomes 1.
     """
 
+    scale: torch.Tensor
+    max_range: torch.Tensor
+
     def __init__(self, observation_space: gym.spaces.Box) -> None:
         if not isinstance(observation_space, gym.spaces.Box) or observation_space.shape[0] <= STATE_COLUMNS:
             raise ValueError(f"GoalFrameFeatures needs LidarNav's Box observation; got {observation_space}")

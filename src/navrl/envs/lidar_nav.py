@@ -392,8 +392,9 @@ class LidarNavEnv(BatchedEnv):
             reached=self.distance <= c.goal_tolerance_m,
             last_step=self.elapsed + 1 >= self.max_episode_steps,
         )
-        reward, self.reward_terms = compute_rewards(self._rewards, state)
-        terminated, self.outcome = compute_terminations(self._terminations, state)
+        # compute_* read only ``state.distance`` besides what the terms read; terms.py types them for terrain
+        reward, self.reward_terms = compute_rewards(self._rewards, state)  # type: ignore[arg-type]
+        terminated, self.outcome = compute_terminations(self._terminations, state)  # type: ignore[arg-type]
         self._sense(None)
         if self.render_mode is not None:
             self._trail.append((float(x[self.render_row]), float(y[self.render_row])))
