@@ -105,7 +105,7 @@ def _first_root(f0: float, fm: float, f1: float, length: float) -> float:
     if 0.0 <= lo <= length:
         return lo
     if 0.0 <= hi <= length and lo < 0.0:
-        return hi  # cannot happen with f0 > 0 unless rounding; kept for safety
+        return hi  # c < 0: the roots straddle 0 and the later one is the crossing
     return -1.0
 
 
@@ -162,27 +162,29 @@ def cast_ray(
         h01 = h[iy, ix + 1]
         h10 = h[iy + 1, ix]
         h11 = h[iy + 1, ix + 1]
-        f0 = 0.0
-        fm = 0.0
-        f1 = 0.0
-        for k in range(3):
-            t = t0 if k == 0 else (0.5 * (t0 + t1) if k == 1 else t1)
-            fx = u0 + t * du - ix
-            fy = v0 + t * dv - iy
-            surface = (h00 * (1.0 - fx) + h01 * fx) * (1.0 - fy) + (h10 * (1.0 - fx) + h11 * fx) * fy
-            f = pz + t * dz - scale * surface
-            if k == 0:
-                f0 = f
-            elif k == 1:
-                fm = f
-            else:
-                f1 = f
-        if f0 <= 0.0:
-            return t0
-        if t1 > t0:
-            tau = _first_root(f0, fm, f1, t1 - t0)
-            if tau >= 0.0:
-                return t0 + tau
+        # the bilinear cell lies below its highest corner: a segment above that cannot cross it
+        if min(pz + t0 * dz, pz + t1 * dz) <= scale * max(max(h00, h01), max(h10, h11)):
+            f0 = 0.0
+            fm = 0.0
+            f1 = 0.0
+            for k in range(3):
+                t = t0 if k == 0 else (0.5 * (t0 + t1) if k == 1 else t1)
+                fx = u0 + t * du - ix
+                fy = v0 + t * dv - iy
+                surface = (h00 * (1.0 - fx) + h01 * fx) * (1.0 - fy) + (h10 * (1.0 - fx) + h11 * fx) * fy
+                f = pz + t * dz - scale * surface
+                if k == 0:
+                    f0 = f
+                elif k == 1:
+                    fm = f
+                else:
+                    f1 = f
+            if f0 <= 0.0:
+                return t0
+            if t1 > t0:
+                tau = _first_root(f0, fm, f1, t1 - t0)
+                if tau >= 0.0:
+                    return t0 + tau
         if t1 >= max_range:
             return -1.0
         if t_max_x < t_max_y:
