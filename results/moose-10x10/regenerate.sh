@@ -25,6 +25,8 @@ if [[ ${ABLATIONS:-0} == 1 ]]; then  # the README's one-change-at-a-time runs (s
         --set env.stuck=progress --out runs/moose-ppo-world-frame
     train --algo a2c --sensing lidar-body --timesteps 2500000 --set eval_every=500000 \
         --set env.stuck=progress --set env.curriculum.enabled=true --out runs/moose-a2c-fixed
+    train --algo ppo --sensing lidar-body --timesteps 2500000 --set eval_every=500000 \
+        --set env.shaping_weight=0.025 --out runs/moose-ppo-shaping
 fi
 
 py=.venv/bin/python
