@@ -446,3 +446,21 @@ def test_a_ray_meets_a_plane_where_geometry_says(gx, gy, x, y, height, azimuth, 
     elif expected > 30.01 or outside:
         assert t == -1.0
     assert t <= 30.0
+
+
+@pytest.mark.parametrize(("algo", "sensing"), [("a2c", "lidar"), ("ppo", "lidar-body")])
+def test_the_presets_train_and_save_an_agent_that_drives(tmp_path, algo, sensing):
+    from navrl.agents.agent_file import AgentPolicy
+    from navrl.agents.train import resolve_config, train
+
+    overrides = {"timesteps": 640, "num_envs": 8, "eval_test_set": "", "env": SMALL | {"pool": {"size": 2}}}
+    if algo == "ppo":
+        overrides["hyperparams"] = {"n_steps": 16, "batch_size": 64}
+    config = resolve_config(ID, algo, sensing, overrides)
+    assert config.env["pool"] == {"size": 2, "refresh_every_steps": 20000 if algo == "ppo" else 1563}
+    path = train(config, tmp_path / algo, progress=False)
+    policy = AgentPolicy(path)
+    env = MooseEnv(num_envs=3, sensing=sensing, **SMALL)
+    policy.check_env(ID, env.single_observation_space)
+    obs, _ = env.reset(seed=0)
+    assert policy.act(obs, env.planner_info()).shape == (3, 2)
