@@ -1,5 +1,6 @@
 """Every registered env id, in every sensing mode: Gymnasium and SB3 checks, pickle, determinism."""
 
+import importlib
 import pickle
 import warnings
 
@@ -13,7 +14,15 @@ import navrl
 from navrl.core.single import SingleEnv
 from navrl.envs.rough_terrain import SENSING, RoughTerrainEnv
 
-CASES = [(env_id, sensing) for env_id in navrl.ENV_IDS for sensing in SENSING]
+
+def _sensing_modes(env_id):
+    """The named sensing modes of an env: its module's ``SENSING`` ("custom" needs a config of its own)."""
+    module = importlib.import_module(gym.spec(env_id).vector_entry_point.partition(":")[0])
+    return [m for m in module.SENSING if m != "custom"]
+
+
+CASES = [(env_id, sensing) for env_id in navrl.ENV_IDS for sensing in _sensing_modes(env_id)]
+TIME_LIMITS = {"navrl/RoughTerrain-v0": 1500, "navrl/Moose-v0": 1500, "navrl/LidarNav-v0": 600}
 
 
 def _leaves(obs):
@@ -26,9 +35,10 @@ def _assert_same(a, b):
 
 
 def test_every_id_is_registered_with_a_time_limit():
+    assert set(navrl.ENV_IDS) == set(TIME_LIMITS)
     for env_id in navrl.ENV_IDS:
         spec = gym.spec(env_id)
-        assert spec.max_episode_steps == 1500
+        assert spec.max_episode_steps == TIME_LIMITS[env_id]
         assert spec.vector_entry_point is not None
 
 
@@ -51,7 +61,8 @@ def test_sb3_check_env(env_id, sensing):
 def test_same_seed_same_rollout_and_pickle_round_trip(env_id, sensing):
     def rollout(env, steps=120, copy_at=None):
         obs, _ = env.reset(seed=7)
-        actions = np.random.default_rng(3).integers(3, size=steps)
+        env.action_space.seed(3)
+        actions = [env.action_space.sample() for _ in range(steps)]
         out, clone = [obs], None
         for t, a in enumerate(actions):
             if t == copy_at:

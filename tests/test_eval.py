@@ -32,7 +32,9 @@ def test_shipped_test_sets_regenerate_byte_for_byte(name):
 
 
 def test_bad_test_set_names_and_files(tmp_path):
-    with pytest.raises(ValueError, match=r"unknown test set 'nope'; known: moose-10x10, rough-terrain-100"):
+    with pytest.raises(
+        ValueError, match=r"unknown test set 'nope'; known: lidar-nav-100, moose-10x10, rough-terrain-100"
+    ):
         load_test_set("nope")
     with pytest.raises(ValueError, match=r"does not exist"):
         load_test_set(tmp_path / "missing.json")
@@ -99,8 +101,8 @@ def test_tables_and_report_files(tmp_path):
 def test_policy_specs():
     assert parse_spec("ego-graph:3@immediate") == ("ego-graph", 3, "immediate")
     assert parse_spec("bearing-only") == ("bearing-only", None, None)
-    with pytest.raises(ValueError, match=r"unknown planner 'dwa' in policy spec 'dwa'; known: bearing-only"):
-        parse_spec("dwa")
+    with pytest.raises(ValueError, match=r"unknown planner 'rrt' in policy spec 'rrt'; known: bearing-only"):
+        parse_spec("rrt")
     with pytest.raises(ValueError, match=r"planner 'greedy' takes no argument"):
         parse_spec("greedy:3")
     with pytest.raises(ValueError, match=r"must be a positive integer; got 'x'"):
@@ -125,7 +127,19 @@ def test_cli_demo_writes_a_report(tmp_path):
     out = tmp_path / "demo"
     assert main(["demo", "--test-set", str(path), "--out", str(out)]) == 0
     rows = json.loads((out / "results.json").read_text())["seed000"]
-    assert [r["approach"] for r in rows][:2] == ["potential-field (zero)", "ego-graph:1 (immediate)"]
+    approaches = [r["approach"] for r in rows]
+    # each shipped agent beside its matching baseline (seed 000's pairing), then the other baselines
+    assert approaches[:4] == [
+        "ppo-zero (zero)",
+        "potential-field (zero)",
+        "ppo-immediate (immediate)",
+        "ego-graph:1 (immediate)",
+    ]
+    assert approaches[4:7] == [
+        "ppo-local-centered (local-centered)",
+        "ppo-local-ahead (local-ahead)",
+        "ego-graph:5 (local-ahead)",
+    ]
     assert any("(full map)" in r["approach"] for r in rows)
     assert (out / "episode.png").stat().st_size > 0 and (out / "trajectories.png").stat().st_size > 0
 

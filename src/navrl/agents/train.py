@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import copy
 import csv
+import importlib
 import json
 import math
 import os
@@ -156,7 +157,13 @@ def git_commit() -> str:
 def _policy_kwargs(kwargs: dict[str, Any]) -> dict[str, Any]:
     kwargs = dict(kwargs)
     extractor = kwargs.get("features_extractor_class")
-    if isinstance(extractor, str):  # navrl's extractors first, then SB3's (CombinedExtractor, ...)
+    if isinstance(extractor, str) and ":" in extractor:  # "package.module:Class"
+        module_name, _, cls_name = extractor.partition(":")
+        try:
+            kwargs["features_extractor_class"] = getattr(importlib.import_module(module_name), cls_name)
+        except (ImportError, AttributeError) as err:
+            raise ValueError(f"features_extractor_class {extractor!r} cannot be imported: {err}") from None
+    elif isinstance(extractor, str):  # navrl's extractors first, then SB3's (CombinedExtractor, ...)
         from stable_baselines3.common import torch_layers
 
         from navrl.agents import extractors
@@ -167,8 +174,8 @@ def _policy_kwargs(kwargs: dict[str, Any]) -> dict[str, Any]:
                 break
         else:
             raise ValueError(
-                f"unknown features_extractor_class {extractor!r} "
-                "(looked in navrl.agents.extractors and stable_baselines3.common.torch_layers)"
+                f"unknown features_extractor_class {extractor!r} (looked in navrl.agents.extractors and "
+                "stable_baselines3.common.torch_layers; name any other as 'package.module:Class')"
             )
     return kwargs
 

@@ -1,8 +1,7 @@
 # Hyper-parameter presets for navrl/LidarNav-v0 (issue 7, seed 002), per algorithm.
 # Train with: python -m navrl.agents.lidar_nav_train --algo sac --scenario lidar-15 --minutes 10 --out DIR
-# (it resolves GoalFrameFeatures, navrl.agents.lidar_features: the goal's distance and bearing from
-# the observation; without it SAC and PPO stayed below 10 % success in 1 M steps). `navrl train`
-# finds extractors in navrl.agents.extractors only, so it needs GoalFrameFeatures exported there.
+# or with navrl train (below). GoalFrameFeatures (navrl.agents.lidar_features) computes the goal's
+# distance and bearing from the observation; without it SAC and PPO stayed below 10 % success in 1 M steps.
 # The scenario is chosen by sensing plus, for seed 002's "no obstacles" case, an env override:
 #   navrl train --env navrl/LidarNav-v0 --algo sac --sensing lidar-100            # lidar-15
 #   navrl train --env navrl/LidarNav-v0 --algo sac --sensing lidar-100-to-10      # lidar-15-down-10
@@ -28,7 +27,7 @@ sac:
     gradient_steps: 2
     gamma: 0.99
     tau: 0.01
-    policy_kwargs: {net_arch: [128, 128], features_extractor_class: GoalFrameFeatures}
+    policy_kwargs: {net_arch: [128, 128], features_extractor_class: 'navrl.agents.lidar_features:GoalFrameFeatures'}
 
 ppo:
   num_envs: 256
@@ -43,4 +42,4 @@ ppo:
     gamma: 0.99
     gae_lambda: 0.95
     ent_coef: 0.0
-    policy_kwargs: {net_arch: [128, 128], features_extractor_class: GoalFrameFeatures}
+    policy_kwargs: {net_arch: [128, 128], features_extractor_class: 'navrl.agents.lidar_features:GoalFrameFeatures'}
