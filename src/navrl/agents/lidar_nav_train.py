@@ -5,10 +5,9 @@ Run::
     nice -n 5 .venv/bin/python -m navrl.agents.lidar_nav_train --algo sac --scenario lidar-15 \\
         --minutes 10 --out runs/lidar-nav/sac-lidar-15
 
-Hyper-parameters come from ``presets/lidar_nav.yaml`` (the same file ``navrl train`` reads), with
-``features_extractor_class: GoalFrameFeatures`` resolved to :class:`navrl.agents.lidar_features.
-GoalFrameFeatures` here (``navrl train`` looks extractors up in :mod:`navrl.agents.extractors`
-only). The run folder gets ``progress.csv`` (steps, seconds, rolling success and return of the
+Hyper-parameters come from ``presets/lidar_nav.yaml`` (the same file ``navrl train`` reads) and
+the model is built as ``navrl train`` builds it; what this adds is a wall-clock budget and the
+scenario by name. The run folder gets ``progress.csv`` (steps, seconds, rolling success and return of the
 last 100 training episodes), ``config.json`` and ``final_model.zip``, an agent file that
 ``AgentPolicy`` / ``agent:PATH`` loads.
 """
@@ -23,16 +22,12 @@ from typing import Any
 
 import numpy as np
 
-import navrl
 from navrl.agents.agent_file import save_agent
-from navrl.agents.algorithms import get_algorithm
-from navrl.agents.lidar_features import GoalFrameFeatures
-from navrl.agents.train import git_commit, resolve_config
+from navrl.agents.train import build_model, git_commit, make_env, resolve_config
 from navrl.core.io import atomic_write_json
 from navrl.envs.lidar_nav import SCENARIOS
 
 ENV_ID = "navrl/LidarNav-v0"
-_EXTRACTORS = {"GoalFrameFeatures": GoalFrameFeatures}
 
 
 def train(algo: str, scenario: str, minutes: float, out: Path, seed: int = 0, max_timesteps: int = 10_000_000) -> Path:
@@ -45,16 +40,8 @@ def train(algo: str, scenario: str, minutes: float, out: Path, seed: int = 0, ma
     config = resolve_config(ENV_ID, algo, sensing, {"env": {"scenario": scenario}, "seed": seed})
     torch.set_num_threads(config.torch_threads)
     hyper: dict[str, Any] = dict(config.hyperparams)
-    policy_kwargs = dict(hyper.get("policy_kwargs", {}))
-    name = policy_kwargs.get("features_extractor_class")
-    if isinstance(name, str):
-        if name not in _EXTRACTORS:
-            raise ValueError(f"unknown features_extractor_class {name!r}; known here: {', '.join(_EXTRACTORS)}")
-        policy_kwargs["features_extractor_class"] = _EXTRACTORS[name]
-    hyper["policy_kwargs"] = policy_kwargs
-    venv = navrl.make_sb3_vec(ENV_ID, num_envs=config.num_envs, sensing=sensing, **config.env)
-    venv.seed(seed)
-    model = get_algorithm(algo).cls("MlpPolicy", venv, seed=seed, device="cpu", verbose=0, **hyper)
+    venv = make_env(config, seed)
+    model = build_model(config, venv)  # as navrl train builds it (extractor names resolved there)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_json(out / "config.json", {"scenario": scenario, "minutes": minutes, "config": dict(config.__dict__)})
     chunk = 16_384 if algo == "sac" else 8 * config.num_envs * int(hyper.get("n_steps", 64))
