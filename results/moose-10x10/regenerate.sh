@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates results/moose-10x10 (issue 6): trains the learned policies, ships them, evaluates
 # every method on the moose-10x10 test set. Run from the repository root. Each training run
-# takes 4 to 10 minutes on the 2-core development machine (A2C: ~10 min for 3 M steps).
+# takes 3 to 6 minutes on the 2-core development machine.
 # The last command alone (navrl eval with the shipped agents) regenerates the table exactly.
 set -euo pipefail
 navrl=.venv/bin/navrl
@@ -11,12 +11,15 @@ train() { nice -n 5 "$navrl" train --env navrl/Moose-v0 --no-progress "$@"; }
 # per map cycling through maps, the paper's observation, reward and stuck detector), 3 M steps
 train --algo a2c --sensing lidar --timesteps 3000000 --set eval_every=1000000 --out runs/moose-a2c-paper
 # navrl's learner (preset ppo): PPO, body-frame observation + lidar, curriculum, seed 003's stuck detector
-train --algo ppo --sensing lidar-body --timesteps 2500000 --set eval_every=500000 --out runs/moose-ppo
+train --algo ppo --sensing lidar-body --timesteps 5000000 --set eval_every=1000000 --out runs/moose-ppo
 # the same without the curriculum
-train --algo ppo --sensing lidar-body --timesteps 2500000 --set eval_every=500000 \
+train --algo ppo --sensing lidar-body --timesteps 5000000 --set eval_every=1000000 \
     --set env.curriculum.enabled=false --out runs/moose-ppo-no-curriculum
 
 if [[ ${ABLATIONS:-0} == 1 ]]; then  # the README's one-change-at-a-time runs (success from their evaluations)
+    train --algo ppo --sensing lidar-body --timesteps 2500000 --set eval_every=500000 --out runs/moose-ppo-2.5m
+    train --algo ppo --sensing lidar-body --timesteps 2500000 --set eval_every=500000 \
+        --set env.curriculum.enabled=false --out runs/moose-ppo-no-curriculum-2.5m
     train --algo ppo --sensing lidar-body --timesteps 2500000 --set eval_every=500000 \
         --set env.stuck=progress --out runs/moose-ppo-progress-stuck
     train --algo ppo --sensing lidar-body --timesteps 2500000 --set eval_every=500000 \
