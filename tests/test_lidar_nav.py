@@ -457,3 +457,28 @@ def test_shipped_lidar_nav_agents_load_and_act():
         obs, _ = env.reset(seed=0)
         actions = policy.act(obs, env.planner_info())
         assert env.action_space.contains(np.asarray(actions, np.float32))
+
+
+@pytest.mark.parametrize("scenario", ["lidar-15", "lidar-15-down-10"])
+def test_committed_lidar_nav_table_regenerates(scenario):
+    """The committed rows of the 15-obstacle lidar scenarios are what their agents and DWA give now."""
+    import json
+    from pathlib import Path
+
+    from navrl.agents.agent_file import AgentPolicy
+    from navrl.envs.lidar_nav import SCENARIOS
+    from navrl.eval.evaluate import evaluate
+    from navrl.eval.lidar_nav_results import table_row
+    from navrl.eval.test_sets import load_test_set
+    from navrl.planners.dwa import DWA
+
+    committed = json.loads((Path(__file__).parents[1] / "results" / "lidar-nav-100" / "results.json").read_text())
+    rows = [r for r in committed["rows"] if r["scenario"] == scenario]
+    assert {r["method"] for r in rows} == {"SAC", "PPO", "DWA"}
+    test_set = load_test_set("lidar-nav-100")
+    for row in rows:
+        policy = AgentPolicy(row["agent"]) if row["agent"] else DWA()
+        ev = evaluate(policy, test_set, sensing=SCENARIOS[scenario]["sensing"], overrides={"scenario": scenario})
+        fresh = table_row(scenario, ev)
+        for key in ("success_pct", "collision_pct", "out_of_bounds_pct", "timeout_pct"):
+            assert fresh[key] == row[key], (row["method"], key)

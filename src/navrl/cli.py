@@ -279,17 +279,20 @@ def _testset(args: argparse.Namespace) -> int:
 
 
 def _envs() -> int:
+    import importlib
+
+    import gymnasium as gym
     from rich.console import Console
     from rich.table import Table
-
-    from navrl.envs.rough_terrain import SENSING, RoughTerrainEnv
 
     table = Table(title="navrl environments")
     for col in ("id", "sensing", "observation space", "action space"):
         table.add_column(col)
-    for sensing in SENSING:
-        env = RoughTerrainEnv(num_envs=1, sensing=sensing, terrain={"size_m": 20.0})
-        table.add_row("navrl/RoughTerrain-v0", sensing, str(env.single_observation_space), str(env.single_action_space))
+    for env_id in navrl.ENV_IDS:
+        module = importlib.import_module(gym.spec(env_id).vector_entry_point.partition(":")[0])
+        for sensing in (m for m in module.SENSING if m != "custom"):
+            env = navrl.make_vec(env_id, num_envs=1, sensing=sensing)  # spaces only: no world is generated
+            table.add_row(env_id, sensing, str(env.single_observation_space), str(env.single_action_space))
     Console().print(table)
     return 0
 
