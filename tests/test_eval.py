@@ -178,3 +178,14 @@ def test_committed_result_tables_regenerate(test_set):
         assert fresh["approach"] == row["approach"]
         for key in ("success_pct", "tip_over_pct", "off_map_pct", "timeout_pct", "stuck_pct"):
             assert fresh[key] == row[key], (spec, key)
+
+
+def test_cli_envs_lists_every_env_and_sensing(capsys):
+    import navrl
+
+    assert main(["envs"]) == 0
+    out = capsys.readouterr().out
+    for env_id in navrl.ENV_IDS:
+        assert env_id.split("/")[1][:8] in out  # the table may cut long ids
+    for sensing in ("local-ahead", "lidar-body", "lidar-100-to-10"):
+        assert sensing in out

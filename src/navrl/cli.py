@@ -292,9 +292,20 @@ def _envs() -> int:
         module = importlib.import_module(gym.spec(env_id).vector_entry_point.partition(":")[0])
         for sensing in (m for m in module.SENSING if m != "custom"):
             env = navrl.make_vec(env_id, num_envs=1, sensing=sensing)  # spaces only: no world is generated
-            table.add_row(env_id, sensing, str(env.single_observation_space), str(env.single_action_space))
+            table.add_row(env_id, sensing, _space(env.single_observation_space), _space(env.single_action_space))
     Console().print(table)
     return 0
+
+
+def _space(space: Any) -> str:
+    """A space in a few words: ``Box(-1.0, 1.0, (2,), float32)``, or ``Box(3,)`` when bounds differ per element."""
+    import gymnasium as gym
+
+    if isinstance(space, gym.spaces.Dict):
+        return "Dict(" + ", ".join(f"{k}: {_space(v)}" for k, v in space.spaces.items()) + ")"
+    if isinstance(space, gym.spaces.Box) and (np.ptp(space.low) > 0 or np.ptp(space.high) > 0):
+        return f"Box{space.shape}"
+    return str(space)
 
 
 def _terrain(args: argparse.Namespace) -> int:
