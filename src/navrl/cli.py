@@ -2,7 +2,9 @@
 
 - ``navrl demo``: the main job on its embedded defaults. It evaluates the shipped agents and every
   baseline on the ``rough-terrain-100`` test set (each at its own sensing range), prints seed
-  000's table and writes the report (records, tables, plots) to ``--out``.
+  000's table and writes the report (records, tables, plots) to ``--out``; then the Moose agents
+  with Greedy and A* on ``moose-10x10`` (``--out/moose-10x10``) and the LidarNav agents with DWA on
+  ``lidar-nav-100`` (``--out/lidar-nav-100``).
 - ``navrl eval``: policies on a test set, both seeds' tables, a report folder.
 - ``navrl testset generate|show NAME``: regenerate or describe a shipped test set.
 - ``navrl train``: train an agent (presets, overrides, checkpoints, ``--resume``); ``navrl plot``:
@@ -33,7 +35,11 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
 
     demo = sub.add_parser("demo", help="the main job: shipped agents and baselines on a test set, tables, report")
-    demo.add_argument("--test-set", default="rough-terrain-100", help="shipped name or path of a test-set file")
+    demo.add_argument(
+        "--test-set",
+        default=None,
+        help="only this RoughTerrain test set (name or file); default: rough-terrain-100, moose-10x10, lidar-nav-100",
+    )
     demo.add_argument("--seed", type=int, default=0, help="seed of the example episode picture")
     demo.add_argument("--out", type=Path, default=Path("runs/demo"), help="folder for the report")
 
@@ -127,9 +133,16 @@ DEMO_POLICIES = (
     "bearing-only",
     "random",
 )
-"""The main job: each shipped agent beside its matching baseline (seed 000's pairing: zero range vs
-Baseline-1, immediate range vs Baseline-2 depth 1, local range vs Baseline-2 depth 5), then the
-other baselines."""
+"""The main job on rough-terrain-100: each shipped agent beside its matching baseline (seed 000's
+pairing: zero range vs Baseline-1, immediate range vs Baseline-2 depth 1, local range vs
+Baseline-2 depth 5), then the other baselines."""
+MOOSE_DEMO_POLICIES = ("agent:moose-ppo", "agent:moose-a2c-paper", "greedy", "a-star")
+"""moose-10x10 (seed 003): navrl's learned policy, the paper's A2C as it was, Greedy, A* (full map)."""
+LIDAR_DEMO_AGENTS = {
+    "lidar-15": ("lidar-nav-sac-lidar-15", "lidar-nav-ppo-lidar-15"),
+    "lidar-15-down-10": ("lidar-nav-sac-lidar-15-down-10", "lidar-nav-ppo-lidar-15-down-10"),
+}
+"""lidar-nav-100 (seed 002): SAC and PPO with the full and the pooled lidar; DWA runs in every scenario."""
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -137,10 +150,22 @@ def _demo(args: argparse.Namespace) -> int:
 
     out: Path = args.out
     shipped = shipped_agents()
-    policies = [p for p in DEMO_POLICIES if not p.startswith("agent:") or p.removeprefix("agent:") in shipped]
-    _run_evaluations(policies, args.test_set, None, 4, out, "navrl demo", full_tables=False)
+
+    def available(specs: tuple[str, ...]) -> list[str]:
+        return [p for p in specs if not p.startswith("agent:") or p.removeprefix("agent:") in shipped]
+
+    test_set = args.test_set or "rough-terrain-100"
+    _run_evaluations(available(DEMO_POLICIES), test_set, None, 4, out, "navrl demo", full_tables=False)
     _save_pictures(out, "navrl/RoughTerrain-v0", "zero", args.seed)
     print(f"report (tables, episode records, plots) in {out}/")
+    if args.test_set is None:  # the whole main job: the other two protocols too
+        _run_evaluations(available(MOOSE_DEMO_POLICIES), "moose-10x10", None, 4, out / "moose-10x10", "navrl demo")
+        print(f"moose-10x10 report in {out / 'moose-10x10'}/")
+        from navrl.eval import lidar_nav_results
+
+        agents = [f"{s}={a}" for s, names in LIDAR_DEMO_AGENTS.items() for a in names if a in shipped]
+        lidar_nav_results.main(["--out", str(out / "lidar-nav-100"), *(f"--agent={a}" for a in agents)])
+        print(f"lidar-nav-100 table in {out / 'lidar-nav-100'}/")
     return 0
 
 
@@ -289,7 +314,7 @@ def _envs() -> int:
     for col in ("id", "sensing", "observation space", "action space"):
         table.add_column(col)
     for env_id in navrl.ENV_IDS:
-        module = importlib.import_module(gym.spec(env_id).vector_entry_point.partition(":")[0])
+        module = importlib.import_module(str(gym.spec(env_id).vector_entry_point).partition(":")[0])
         for sensing in (m for m in module.SENSING if m != "custom"):
             env = navrl.make_vec(env_id, num_envs=1, sensing=sensing)  # spaces only: no world is generated
             table.add_row(env_id, sensing, _space(env.single_observation_space), _space(env.single_action_space))
