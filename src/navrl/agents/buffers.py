@@ -63,7 +63,6 @@ class ReusedDictRolloutBuffer(DictRolloutBuffer):
             self.observations = {k: v[:, None] for k, v in self._flat.items()}
         yield from super().get(batch_size)
 
-
     def to_torch(self, array: np.ndarray, copy: bool = True) -> th.Tensor:
         # only called on fresh arrays (fancy-indexed minibatches), so sharing their memory is safe
         return th.as_tensor(array, device=self.device)
