@@ -36,8 +36,11 @@ def test_docstring_has_every_spec_section():
 def test_readme_python_example_runs():
     import re
 
-    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), re.S)
-    assert blocks, "README has no Python example"
+    text = README.read_text()
+    for other in re.findall(r"```python\n(.*?)```", text[: text.index("## Python\n")], re.S):
+        exec(compile(other, "README.md", "exec"), {})  # the env sections' snippets run too
+    blocks = re.findall(r"```python\n(.*?)```", text[text.index("## Python\n") :], re.S)
+    assert blocks, "README's Python section has no example"
     namespace: dict = {}
     exec(compile(blocks[0], "README.md", "exec"), namespace)
     assert namespace["obs"].shape == (1024, 3)
