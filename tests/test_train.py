@@ -176,3 +176,18 @@ def test_shipped_agents_load_by_name_and_match_their_env():
         assert actions.shape == (3,) and env.single_action_space.contains(int(actions[0]))
     with pytest.raises(ValueError, match=r"'ppo-nope' is neither an agent file nor a shipped agent; shipped: .*ppo"):
         resolve_agent("ppo-nope")
+
+
+def test_a_wall_clock_budget_stops_training_and_still_saves(tmp_path):
+    config = resolve_config(
+        "navrl/RoughTerrain-v0",
+        "ppo",
+        "zero",
+        {**FAST, "timesteps": 10_000_000, "max_minutes": 1e-6, "eval_test_set": ""},
+    )
+    final = train(config, tmp_path / "run", progress=False)
+    steps = read_meta(final)["timesteps"]
+    assert 0 < steps < 10_000_000  # stopped at the first step past the budget, far short of the target
+    assert json.loads((tmp_path / "run" / "checkpoints" / "last.json").read_text())["steps"] == steps
+    with pytest.raises(ValueError, match=r"TrainConfig.max_minutes must be a number >= 0 \(0: no budget\); got -1"):
+        resolve_config("navrl/RoughTerrain-v0", "ppo", "zero", {"max_minutes": -1})

@@ -83,6 +83,9 @@ class TrainConfig:
     """Evaluate on ``eval_test_set`` every this many steps (0: only at the end)."""
     eval_test_set: str = "rough-terrain-100"
     """Test set of the periodic and the final evaluation (``""``: no evaluation, no ``best_model.zip``)."""
+    max_minutes: float = 0.0
+    """Wall-clock budget of this invocation (0: none); training stops at the first step past it,
+    then checkpoints, evaluates and saves as at the end of ``timesteps``."""
 
     def __post_init__(self) -> None:
         for name in ("timesteps", "num_envs", "torch_threads", "checkpoint_every"):
@@ -91,6 +94,8 @@ class TrainConfig:
                 raise ValueError(f"TrainConfig.{name} must be an integer >= 1; got {value!r}")
         if not isinstance(self.eval_every, int) or self.eval_every < 0:
             raise ValueError(f"TrainConfig.eval_every must be an integer >= 0; got {self.eval_every!r}")
+        if not isinstance(self.max_minutes, int | float) or not math.isfinite(self.max_minutes) or self.max_minutes < 0:
+            raise ValueError(f"TrainConfig.max_minutes must be a number >= 0 (0: no budget); got {self.max_minutes!r}")
         get_algorithm(self.algo)
 
 
@@ -307,7 +312,7 @@ class _RunCallback:
 
             def _on_step(self) -> bool:
                 parent.step(self.model)
-                return True
+                return not parent.out_of_time()
 
             def _on_rollout_end(self) -> None:
                 parent.rollout_end(self.model)
@@ -358,6 +363,10 @@ class _RunCallback:
         if self.config.eval_every and model.num_timesteps >= self.next_eval:
             self.evaluate(model)
             self.next_eval += self.config.eval_every
+
+    def out_of_time(self) -> bool:
+        budget = self.config.max_minutes
+        return bool(budget) and time.perf_counter() - self.t0 > 60.0 * budget
 
     def rollout_end(self, model: Any) -> None:
         elapsed = time.perf_counter() - self.t0
