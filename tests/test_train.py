@@ -191,3 +191,21 @@ def test_a_wall_clock_budget_stops_training_and_still_saves(tmp_path):
     assert json.loads((tmp_path / "run" / "checkpoints" / "last.json").read_text())["steps"] == steps
     with pytest.raises(ValueError, match=r"TrainConfig.max_minutes must be a number >= 0 \(0: no budget\); got -1"):
         resolve_config("navrl/RoughTerrain-v0", "ppo", "zero", {"max_minutes": -1})
+
+
+def test_export_copies_the_best_agent_with_its_training_record(tmp_path):
+    from navrl.agents.agent_file import export_agent
+
+    config = resolve_config("navrl/RoughTerrain-v0", "ppo", "zero", {**FAST, "timesteps": 4096})
+    train(config, tmp_path / "run", progress=False)
+    with pytest.raises(ValueError, match=r"agent name must be letters, digits, '-' or '_'; got 'a/b'"):
+        export_agent(tmp_path / "run", "a/b", tmp_path / "shipped")
+    with pytest.raises(ValueError, match=r"has no best_model.zip"):
+        export_agent(tmp_path, "x", tmp_path / "shipped")
+    path = export_agent(tmp_path / "run", "my-agent", tmp_path / "shipped")
+    meta = read_meta(path)
+    assert path.name == "my-agent.zip" and meta["name"] == "my-agent"
+    record = meta["training"]
+    assert record["config"]["timesteps"] == 4096 and record["steps"] >= 4096 and record["wall_s"] > 0
+    assert 0.0 <= record["best_eval_success"] <= 1.0
+    assert AgentPolicy(path).name == "my-agent"

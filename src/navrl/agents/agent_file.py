@@ -88,8 +88,9 @@ def export_agent(run: str | Path, name: str, out_dir: str | Path = SHIPPED_DIR) 
         raise ValueError(f"agent name must be letters, digits, '-' or '_'; got {name!r}")
     config = yaml.safe_load((run / "config.yaml").read_text())
     with (run / "progress.csv").open(newline="") as f:
-        rows = [r for r in csv.DictReader(f) if r.get("time/elapsed_s")]
+        rows = list(csv.DictReader(f))
     evals = [float(r["eval/success_rate"]) for r in rows if r.get("eval/success_rate")]
+    rows = [r for r in rows if r.get("time/elapsed_s")]
     model, meta = load_model(best)
     meta = {**meta, "name": name}
     meta["training"] = {
