@@ -35,11 +35,14 @@ def _register_builtin() -> None:
     from sb3_contrib import RecurrentPPO
     from stable_baselines3 import A2C, DQN, PPO, SAC
 
+    from navrl.agents.rainbow import Rainbow
+
     register_algorithm("ppo", PPO, off_policy=False)
     register_algorithm("a2c", A2C, off_policy=False)
     register_algorithm("dqn", DQN, off_policy=True, discrete_only=True)
     register_algorithm("sac", SAC, off_policy=True, continuous_only=True)
     register_algorithm("recurrent-ppo", RecurrentPPO, off_policy=False)
+    register_algorithm("rainbow", Rainbow, off_policy=True, discrete_only=True)
 
 
 def get_algorithm(name: str) -> AlgorithmEntry:

@@ -65,6 +65,28 @@ dqn:
     gamma: 0.99
     policy_kwargs: {net_arch: [64, 64]}
 
+# Rainbow (navrl.agents.rainbow): the dqn entry's budget with C51 over [-20, 20], dueling,
+# double-Q, 3-step returns and prioritised replay. Untuned (issue 5 groundwork).
+rainbow:
+  num_envs: 64
+  torch_threads: 1
+  env: {pool: {size: 8, refresh_every_steps: 20000}}
+  hyperparams:
+    learning_rate: 5.0e-4
+    buffer_size: 200000
+    learning_starts: 5000
+    batch_size: 256
+    train_freq: 1
+    gradient_steps: 4
+    target_update_interval: 2000
+    exploration_fraction: 0.2
+    exploration_final_eps: 0.02
+    gamma: 0.99
+    n_step: 3
+    v_min: -20.0
+    v_max: 20.0
+    policy_kwargs: {net_arch: [64, 64]}
+
 recurrent-ppo:
   num_envs: 256
   torch_threads: 1
