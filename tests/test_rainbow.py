@@ -172,3 +172,22 @@ def test_registered_and_trained_by_navrl_train_with_its_replay_buffer(tmp_path):
     longer = TrainConfig(**{**config.__dict__, "timesteps": 3072})
     final = train(longer, tmp_path / "run", resume=True, progress=False)
     assert read_meta(final)["timesteps"] >= 3072
+
+
+def test_dict_observations_train_through_patch_state_extractor():
+    import navrl
+    from navrl.agents.extractors import PatchStateExtractor
+    from navrl.agents.rainbow import PrioritizedNStepDictReplayBuffer
+
+    venv = navrl.make_sb3_vec(
+        "navrl/RoughTerrain-v0", num_envs=8, sensing="local-ahead", terrain={"size_m": 60.0}, pool={"size": 2}
+    )
+    policy_kwargs = {"net_arch": [32], "features_extractor_class": PatchStateExtractor}
+    model = Rainbow(
+        "MultiInputPolicy", venv, learning_starts=64, buffer_size=2000, batch_size=32, policy_kwargs=policy_kwargs
+    )
+    model.learn(512)
+    assert isinstance(model.replay_buffer, PrioritizedNStepDictReplayBuffer)
+    assert isinstance(model.q_net.features_extractor, PatchStateExtractor) and model._n_updates > 0
+    actions, _ = model.predict(venv.reset(), deterministic=True)
+    assert actions.shape == (8,)
