@@ -10,7 +10,7 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.env_util import make_vec_env
 
-from navrl.agents.agent_file import read_meta
+from navrl.agents.agent_file import AgentPolicy, read_meta
 from navrl.agents.algorithms import get_algorithm
 from navrl.agents.rainbow import PrioritizedNStepReplayBuffer, Rainbow, SumTree, project_distribution
 from navrl.agents.train import TrainConfig, resolve_config, train
@@ -172,6 +172,9 @@ def test_registered_and_trained_by_navrl_train_with_its_replay_buffer(tmp_path):
     longer = TrainConfig(**{**config.__dict__, "timesteps": 3072})
     final = train(longer, tmp_path / "run", resume=True, progress=False)
     assert read_meta(final)["timesteps"] >= 3072
+    agent = AgentPolicy(final)  # navrl's agent files load it through the registry
+    assert isinstance(agent.model, Rainbow)
+    assert agent.act(np.zeros((5, 3), np.float32)).shape == (5,)
 
 
 def test_dict_observations_train_through_patch_state_extractor():
