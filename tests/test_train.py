@@ -45,7 +45,7 @@ def test_presets_and_overrides():
     assert parse_overrides(["a.b.c=[1, 2]", "n=3"]) == {"a": {"b": {"c": [1, 2]}}, "n": 3}
     with pytest.raises(ValueError, match=r"an override must look like key=value"):
         parse_overrides(["gamma"])
-    with pytest.raises(ValueError, match=r"unknown algorithm 'xyz'; known: a2c, dqn, ppo, recurrent-ppo, sac"):
+    with pytest.raises(ValueError, match=r"unknown algorithm 'xyz'; known: a2c, dqn, ppo, rainbow, recurrent-ppo, sac"):
         resolve_config("navrl/RoughTerrain-v0", "xyz", "zero")
     with pytest.raises(ValueError, match=r"unknown train option\(s\) \['epochs'\]"):
         resolve_config("navrl/RoughTerrain-v0", "ppo", "zero", {"epochs": 3})
