@@ -209,3 +209,14 @@ def test_export_copies_the_best_agent_with_its_training_record(tmp_path):
     assert record["config"]["timesteps"] == 4096 and record["steps"] >= 4096 and record["wall_s"] > 0
     assert 0.0 <= record["best_eval_success"] <= 1.0
     assert AgentPolicy(path).name == "my-agent"
+
+
+def test_recurrent_ppo_trains_evaluates_and_loads(tmp_path):
+    config = resolve_config("navrl/RoughTerrain-v0", "recurrent-ppo", "zero", {**FAST, "timesteps": 2048})
+    final = train(config, tmp_path / "run", progress=False)
+    evals = [r["eval/success_rate"] for r in _rows(tmp_path / "run") if r["eval/success_rate"]]
+    assert len(evals) == 1 and 0.0 <= float(evals[0]) <= 1.0  # the final evaluation ran, with recurrent state
+    assert (tmp_path / "run" / "best_model.zip").is_file()
+    agent = AgentPolicy(final)
+    result = evaluate(agent, SMALL_SET, sensing="zero")
+    assert len(result.records) == 2 and agent._state is not None  # the LSTM state was carried

@@ -360,7 +360,7 @@ class _RunCallback:
         if model.num_timesteps >= self.next_checkpoint:
             self.checkpoint(model)
             self.next_checkpoint += self.config.checkpoint_every
-        if self.config.eval_every and model.num_timesteps >= self.next_eval:
+        if self.config.eval_every and self.config.eval_test_set and model.num_timesteps >= self.next_eval:
             self.evaluate(model)
             self.next_eval += self.config.eval_every
 
