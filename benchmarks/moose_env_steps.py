@@ -13,29 +13,12 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import time
 
 import numpy as np
 
 import navrl
+from env_steps import steps_per_second  # same timing as the other envs (this folder is on sys.path)
 from navrl.core.io import atomic_write_json
-
-
-def steps_per_second(env, n: int, seconds: float, sample, trials: int = 5) -> float:
-    """Median over ``trials`` timed windows of ``seconds / trials`` each."""
-    env.reset(seed=0)
-    for _ in range(5):  # compile numba kernels, generate worlds
-        env.step(sample())
-    batches = [sample() for _ in range(8)]
-    rates = []
-    for _ in range(trials):
-        steps, t0 = 0, time.perf_counter()
-        while time.perf_counter() - t0 < seconds / trials:
-            for a in batches:
-                env.step(a)
-            steps += len(batches)
-        rates.append(steps * n / (time.perf_counter() - t0))
-    return float(np.median(rates))
 
 
 def main() -> None:
