@@ -1,6 +1,5 @@
 """Every registered env id, in every sensing mode: Gymnasium and SB3 checks, pickle, determinism."""
 
-import importlib
 import pickle
 import warnings
 
@@ -12,16 +11,10 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import navrl
 from navrl.core.single import SingleEnv
+from navrl.envs.registration import sensing_modes
 from navrl.envs.rough_terrain import SENSING, RoughTerrainEnv
 
-
-def _sensing_modes(env_id):
-    """The named sensing modes of an env: its module's ``SENSING`` ("custom" needs a config of its own)."""
-    module = importlib.import_module(gym.spec(env_id).vector_entry_point.partition(":")[0])
-    return [m for m in module.SENSING if m != "custom"]
-
-
-CASES = [(env_id, sensing) for env_id in navrl.ENV_IDS for sensing in _sensing_modes(env_id)]
+CASES = [(env_id, sensing) for env_id in navrl.ENV_IDS for sensing in sensing_modes(env_id)]
 TIME_LIMITS = {"navrl/RoughTerrain-v0": 1500, "navrl/Moose-v0": 1500, "navrl/LidarNav-v0": 600}
 
 

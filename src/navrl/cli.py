@@ -304,18 +304,16 @@ def _testset(args: argparse.Namespace) -> int:
 
 
 def _envs() -> int:
-    import importlib
-
-    import gymnasium as gym
     from rich.console import Console
     from rich.table import Table
+
+    from navrl.envs.registration import sensing_modes
 
     table = Table(title="navrl environments")
     for col in ("id", "sensing", "observation space", "action space"):
         table.add_column(col)
     for env_id in navrl.ENV_IDS:
-        module = importlib.import_module(str(gym.spec(env_id).vector_entry_point).partition(":")[0])
-        for sensing in (m for m in module.SENSING if m != "custom"):
+        for sensing in sensing_modes(env_id):
             env = navrl.make_vec(env_id, num_envs=1, sensing=sensing)  # spaces only: no world is generated
             table.add_row(env_id, sensing, _space(env.single_observation_space), _space(env.single_action_space))
     Console().print(table)

@@ -7,6 +7,15 @@ import gymnasium as gym
 ENV_IDS = ("navrl/RoughTerrain-v0", "navrl/Moose-v0", "navrl/LidarNav-v0")
 
 
+def sensing_modes(env_id: str) -> tuple[str, ...]:
+    """The named sensing modes of a registered env: its module's ``SENSING`` without ``custom``
+    (which needs a sensor config of its own)."""
+    import importlib
+
+    module = importlib.import_module(str(gym.spec(env_id).vector_entry_point).partition(":")[0])
+    return tuple(m for m in module.SENSING if m != "custom")
+
+
 def register_envs() -> None:
     if "navrl/RoughTerrain-v0" not in gym.registry:
         gym.register(
