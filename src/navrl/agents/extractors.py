@@ -8,6 +8,14 @@ sized for 84 x 84 frames: on this CPU the learner, not the env, sets the pace (D
 facts"), so the encoder is sized to a 32 x 32 input.
 
 Use with ``PPO("MultiInputPolicy", env, policy_kwargs={"features_extractor_class": PatchStateExtractor})``.
+
+Self-attention (seed 000, "self-attention modules"), off by default: ``attention=True`` adds
+:class:`SpatialAttention` on the patch CNN's last feature map ("1 x 1 convolution added before
+softmax") and :class:`StateAttention` on the state vector ("FC layer -> tanh -> FC layer ->
+sigmoid"); both multiply their weights element-wise into their input. ``StateAttentionExtractor``
+does the latter for the ``Box`` observations of ``zero`` and ``immediate`` sensing. Each extractor
+keeps the weights of its latest forward pass in ``last_attention``, which
+:mod:`navrl.eval.attention` draws along an episode.
 """
 
 from __future__ import annotations
@@ -44,6 +52,44 @@ def _min_cells(layers: tuple[tuple[int, int], ...]) -> int:
     return cells
 
 
+class SpatialAttention(nn.Module):
+    """Softmax attention over the cells of a feature map (seed 000: "1 x 1 convolution added before softmax").
+
+    A 1 x 1 convolution (C -> 1) gives one logit per cell; the softmax over all ``h * w`` cells gives
+    weights (B, h, w) that are >= 0 and sum to 1 per sample. :meth:`forward` returns the weights;
+    the caller multiplies them into the map.
+    """
+
+    def __init__(self, channels: int) -> None:
+        super().__init__()
+        self.logits = nn.Conv2d(channels, 1, kernel_size=1)
+
+    def forward(self, features: th.Tensor) -> th.Tensor:
+        logits = self.logits(features).flatten(start_dim=1)  # (B, h * w)
+        return th.softmax(logits, dim=1).view(features.shape[0], *features.shape[2:])
+
+
+class StateAttention(nn.Module):
+    """Per-entry gates of a vector, ``sigmoid(FC(tanh(FC(x))))`` (seed 000, non-spatial attention).
+
+    ``forward(x)`` returns weights of ``x``'s shape (B, d) in (0, 1); the caller multiplies them in.
+    """
+
+    def __init__(self, dim: int, hidden: int = 32) -> None:
+        super().__init__()
+        self.net = nn.Sequential(nn.Linear(dim, hidden), nn.Tanh(), nn.Linear(hidden, dim), nn.Sigmoid())
+
+    def forward(self, state: th.Tensor) -> th.Tensor:
+        return self.net(state)
+
+
+def _check_attention_args(name: str, attention: object, hidden: object, hidden_arg: str) -> None:
+    if not isinstance(attention, bool):
+        raise ValueError(f"{name}.attention must be True or False; got {attention!r}")
+    if not isinstance(hidden, int) or isinstance(hidden, bool) or hidden < 1:
+        raise ValueError(f"{name}.{hidden_arg} must be a positive int; got {hidden!r}")
+
+
 class PatchStateExtractor(BaseFeaturesExtractor):
     """CNN over the ``patch_key`` entry (C, H, W) plus MLP over the other entries, concatenated.
 
@@ -56,6 +102,20 @@ class PatchStateExtractor(BaseFeaturesExtractor):
     (after SB3's preprocessing: one-hot for discrete entries), concatenated, Linear to
     ``state_features``, ReLU — the policy's own ``net_arch`` adds depth after this. ``features_dim``
     is ``patch_features + state_features`` (only ``patch_features`` when the patch is the only key).
+
+    ``attention=True`` (seed 000's self-attention modules) adds two submodules; with the default
+    ``False`` neither exists and the parameters and outputs are those of the plain extractor (agents
+    saved before attention existed load unchanged). ``patch_attention`` (:class:`SpatialAttention`)
+    acts on the feature map of the last convolution, after its ReLU (for ``layout="patchify"`` the
+    8 x 8 map of 4 x 4-cell blocks: the features encode slopes, where a 1 x 1 convolution on the
+    raw heights could only attend by height): softmax weights (B, h, w) summing to 1 over the
+    ``h * w`` cells, and the map is multiplied element-wise by ``weights * (h * w)``, so uniform
+    attention (every weight ``1 / (h * w)``) leaves it unchanged. ``state_attention`` (:class:`StateAttention`, ``attention_hidden`` units) multiplies
+    the concatenated state vector by its sigmoid weights before ``state_net``.
+
+    ``last_attention``: the weights of the latest :meth:`forward` (detached, on the CPU) —
+    ``"patch"`` (B, h, w) softmax weights and ``"state"`` (B, d) sigmoid weights, the latter only
+    when there are state keys; empty when ``attention=False``.
     """
 
     def __init__(
@@ -67,6 +127,8 @@ class PatchStateExtractor(BaseFeaturesExtractor):
         patch_scale: float = 0.25,
         channels: tuple[int, ...] | None = None,
         layout: str = "fine",
+        attention: bool = False,
+        attention_hidden: int = 32,
     ) -> None:
         name = type(self).__name__
         if not isinstance(observation_space, gym.spaces.Dict):
@@ -106,6 +168,7 @@ class PatchStateExtractor(BaseFeaturesExtractor):
             )
         if not (math.isfinite(patch_scale) and patch_scale > 0):
             raise ValueError(f"{name}.patch_scale must be a finite number > 0; got {patch_scale!r}")
+        _check_attention_args(name, attention, attention_hidden, "attention_hidden")
 
         state_keys = [k for k in observation_space.spaces if k != patch_key]
         state_dim = sum(get_flattened_obs_dim(observation_space.spaces[k]) for k in state_keys)
@@ -122,10 +185,66 @@ class PatchStateExtractor(BaseFeaturesExtractor):
             conv_out = conv(th.zeros(1, in_channels, height, width)).shape[1]
         self.patch_net = nn.Sequential(conv, nn.Linear(conv_out, patch_features), nn.ReLU())
         self.state_net = nn.Sequential(nn.Linear(state_dim, state_features), nn.ReLU()) if state_keys else None
+        self.attention = attention
+        self.last_attention: dict[str, th.Tensor] = {}
+        if attention:  # created last: the layers above draw the same initial weights as without attention
+            self.patch_attention = SpatialAttention(channels[-1])
+            self.state_attention = StateAttention(state_dim, attention_hidden) if state_keys else None
 
     def forward(self, observations: TensorDict) -> th.Tensor:
-        patch = self.patch_net(observations[self.patch_key] * self.patch_scale)
+        if not self.attention:
+            patch = self.patch_net(observations[self.patch_key] * self.patch_scale)
+        else:
+            conv, head = self.patch_net[0], self.patch_net[1:]
+            features = observations[self.patch_key] * self.patch_scale
+            for layer in conv[:-1]:  # every layer but the Flatten
+                features = layer(features)
+            weights = self.patch_attention(features)
+            cells = weights.shape[1] * weights.shape[2]
+            patch = head(conv[-1](features * (weights * cells).unsqueeze(1)))
+            self.last_attention = {"patch": weights.detach().cpu()}
         if self.state_net is None:
             return patch
         state = th.cat([observations[k].flatten(start_dim=1) for k in self.state_keys], dim=1)
+        if self.attention:
+            gates = self.state_attention(state)
+            state = state * gates
+            self.last_attention["state"] = gates.detach().cpu()
         return th.cat([patch, self.state_net(state)], dim=1)
+
+
+class StateAttentionExtractor(BaseFeaturesExtractor):
+    """Flattened ``Box`` observation times seed 000's non-spatial attention weights.
+
+    For the ``Box`` observations of ``zero`` (3 entries) and ``immediate`` (6) sensing: the input
+    is flattened and, with ``attention=True`` (default), multiplied element-wise by
+    ``sigmoid(FC(tanh(FC(x))))`` (:class:`StateAttention`, ``hidden`` units). ``features_dim`` is the
+    flattened size; the policy's ``net_arch`` adds depth after it, so with ``attention=False`` this
+    is exactly SB3's ``FlattenExtractor``.
+
+    ``last_attention``: ``{"state": (B, d) sigmoid weights}`` of the latest :meth:`forward`
+    (detached, on the CPU); empty when ``attention=False``.
+    """
+
+    def __init__(self, observation_space: gym.Space, attention: bool = True, hidden: int = 32) -> None:
+        name = type(self).__name__
+        if not isinstance(observation_space, gym.spaces.Box):
+            raise ValueError(
+                f"{name} needs a Box observation space; got {type(observation_space).__name__} "
+                f"(use PatchStateExtractor for the Dict observations of local sensing)"
+            )
+        _check_attention_args(name, attention, hidden, "hidden")
+        dim = get_flattened_obs_dim(observation_space)
+        super().__init__(observation_space, features_dim=dim)
+        self.flatten = nn.Flatten()
+        self.attention = attention
+        self.last_attention: dict[str, th.Tensor] = {}
+        self.state_attention = StateAttention(dim, hidden) if attention else None
+
+    def forward(self, observations: th.Tensor) -> th.Tensor:
+        state = self.flatten(observations)
+        if self.state_attention is None:
+            return state
+        gates = self.state_attention(state)
+        self.last_attention = {"state": gates.detach().cpu()}
+        return state * gates
