@@ -188,7 +188,12 @@ def test_agent_without_attention_is_refused(tmp_path) -> None:
     with pytest.raises(ValueError, match="no attention"):
         record_attention(agent, "rough-terrain-100", case=0, max_steps=5)
     ppo = PPO(
-        "MlpPolicy", venv, n_steps=8, device="cpu", policy_kwargs={"features_extractor_class": StateAttentionExtractor}
+        "MlpPolicy",
+        venv,
+        n_steps=8,
+        batch_size=16,
+        device="cpu",
+        policy_kwargs={"features_extractor_class": StateAttentionExtractor},
     )
     episode = record_attention(AgentPolicy.from_model(ppo, meta), "rough-terrain-100", case=3, max_steps=5)
     assert episode.patch is None and episode.state_attention.shape == (episode.steps, 3)

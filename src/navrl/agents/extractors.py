@@ -21,6 +21,7 @@ keeps the weights of its latest forward pass in ``last_attention``, which
 from __future__ import annotations
 
 import math
+from typing import cast
 
 import gymnasium as gym
 import torch as th
@@ -110,8 +111,9 @@ class PatchStateExtractor(BaseFeaturesExtractor):
     8 x 8 map of 4 x 4-cell blocks: the features encode slopes, where a 1 x 1 convolution on the
     raw heights could only attend by height): softmax weights (B, h, w) summing to 1 over the
     ``h * w`` cells, and the map is multiplied element-wise by ``weights * (h * w)``, so uniform
-    attention (every weight ``1 / (h * w)``) leaves it unchanged. ``state_attention`` (:class:`StateAttention`, ``attention_hidden`` units) multiplies
-    the concatenated state vector by its sigmoid weights before ``state_net``.
+    attention (every weight ``1 / (h * w)``) leaves it unchanged. ``state_attention``
+    (:class:`StateAttention`, ``attention_hidden`` units) multiplies the concatenated state vector
+    by its sigmoid weights before ``state_net``.
 
     ``last_attention``: the weights of the latest :meth:`forward` (detached, on the CPU) —
     ``"patch"`` (B, h, w) softmax weights and ``"state"`` (B, d) sigmoid weights, the latter only
@@ -195,9 +197,9 @@ class PatchStateExtractor(BaseFeaturesExtractor):
         if not self.attention:
             patch = self.patch_net(observations[self.patch_key] * self.patch_scale)
         else:
-            conv, head = self.patch_net[0], self.patch_net[1:]
+            conv, head = cast(nn.Sequential, self.patch_net[0]), self.patch_net[1:]
             features = observations[self.patch_key] * self.patch_scale
-            for layer in conv[:-1]:  # every layer but the Flatten
+            for layer in cast(nn.Sequential, conv[:-1]):  # every layer but the Flatten
                 features = layer(features)
             weights = self.patch_attention(features)
             cells = weights.shape[1] * weights.shape[2]
@@ -206,7 +208,7 @@ class PatchStateExtractor(BaseFeaturesExtractor):
         if self.state_net is None:
             return patch
         state = th.cat([observations[k].flatten(start_dim=1) for k in self.state_keys], dim=1)
-        if self.attention:
+        if self.attention and self.state_attention is not None:
             gates = self.state_attention(state)
             state = state * gates
             self.last_attention["state"] = gates.detach().cpu()

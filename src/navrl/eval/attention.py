@@ -106,12 +106,15 @@ def attention_extractor(model: Any) -> Any:
     """The features extractor of an SB3 / navrl model, if it records attention; else ``ValueError``.
 
     Looks at ``policy.q_net.features_extractor`` (navrl's Rainbow and its recurrent variant),
-    ``policy.features_extractor`` (PPO, A2C, DQN) and ``policy.pi_features_extractor``.
+    ``policy.features_extractor`` (PPO, A2C, DQN), ``policy.pi_features_extractor`` and
+    ``policy.actor.features_extractor`` (SAC), in this order.
     """
     policy = model.policy
     extractor = getattr(getattr(policy, "q_net", None), "features_extractor", None)
     for name in ("features_extractor", "pi_features_extractor"):
         extractor = extractor if extractor is not None else getattr(policy, name, None)
+    if extractor is None:
+        extractor = getattr(getattr(policy, "actor", None), "features_extractor", None)
     if extractor is None:
         raise ValueError(f"{type(model).__name__} model has no features extractor to read attention from")
     if not getattr(extractor, "attention", False) or not hasattr(extractor, "last_attention"):
@@ -124,7 +127,7 @@ def attention_extractor(model: Any) -> Any:
 
 
 def record_attention(
-    agent: AgentPolicy | str | os.PathLike[str],
+    agent: AgentPolicy | str | Path,
     test_set: TestSet | str = "rough-terrain-100",
     case: int = 0,
     *,
@@ -265,6 +268,9 @@ def plot_attention(
     on the steepest 20 % of the patch; and the state weights as bars. The figure title gives the
     mean of that mass over all decisions against uniform's 20 %. Returns the PNG's path.
     """
+    import matplotlib
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
     from matplotlib.figure import Figure
 
     from navrl.core.io import atomic_write_bytes
@@ -291,7 +297,8 @@ def plot_attention(
         title += f"(uniform: {STEEP_SHARE:.0%})"
         cells = episode.patch_attention.shape[1] * episode.patch_attention.shape[2]
         relative = episode.patch_attention[picks] * cells
-        vmax = max(float(relative.max()), 1.0)
+        vmax = max(float(relative.max()), 2.0)  # uniform attention (1) at mid-scale
+        hot = matplotlib.colormaps["hot"]
         clip = float(np.abs(episode.patch[picks]).max()) or 1.0
         for col, t in enumerate(picks):
             ax = fig.add_subplot(grid[1, col])
@@ -300,14 +307,15 @@ def plot_attention(
                 episode.patch[t], origin="lower", cmap="terrain", vmin=-clip, vmax=clip, extent=(0, size, 0, size)
             )
             cell_rows, cell_cols = _cell_of_pixel(relative.shape[-2:], episode.patch.shape[-2:])
-            overlay = relative[col][cell_rows[:, None], cell_cols[None, :]]  # each cell's value on its pixels
-            im = ax.imshow(
-                overlay, origin="lower", cmap="hot", vmin=0.0, vmax=vmax, alpha=0.45, extent=(0, size, 0, size)
-            )
+            level = relative[col][cell_rows[:, None], cell_cols[None, :]] / vmax  # each cell's value on its pixels
+            overlay = hot(level)
+            overlay[..., 3] = 0.75 * level  # opaque where attended: the terrain shows through elsewhere
+            ax.imshow(overlay, origin="lower", extent=(0, size, 0, size))
             ax.set_title(f"{col + 1}: step {t}, steep {steep[t]:.0%}", fontsize=8)
             ax.set_xticks([])
             ax.set_yticks([])
-        fig.colorbar(im, ax=fig.axes[-1], label="attention / uniform", shrink=0.8)
+        scale = ScalarMappable(Normalize(0.0, vmax), cmap=hot)
+        fig.colorbar(scale, ax=fig.axes[-1], label="attention / uniform", shrink=0.8)
     if has_state:
         assert episode.state_attention is not None
         for col, t in enumerate(picks):
@@ -321,7 +329,7 @@ def plot_attention(
     save_figure(fig, path)
     if save_records:
         buffer = io.BytesIO()
-        np.savez_compressed(buffer, **episode.arrays())
+        np.savez_compressed(buffer, **episode.arrays())  # type: ignore[arg-type]
         atomic_write_bytes(path.with_suffix(".npz"), buffer.getvalue())
     return path
 
@@ -345,7 +353,7 @@ def _plot_path(ax: Axes, episode: AttentionEpisode, picks: NDArray[np.int64]) ->
         oy + (iy0 + crop.shape[0] - 0.5) * c,
     )
     im = ax.imshow(crop, origin="lower", extent=extent, cmap="viridis", interpolation="nearest")
-    ax.figure.colorbar(im, ax=ax, label="height [m]", shrink=0.9)
+    ax.figure.colorbar(im, cax=ax.inset_axes((1.02, 0.0, 0.03, 1.0)), label="height [m]")
     ax.plot(episode.poses[:, 0], episode.poses[:, 1], color="white", lw=1.5, label="path")
     ax.plot(*episode.poses[0, :2], "o", color="tab:blue", label="start")
     ax.plot(*episode.goal, "*", color="tab:red", markersize=12, label="goal")
@@ -357,4 +365,5 @@ def _plot_path(ax: Axes, episode: AttentionEpisode, picks: NDArray[np.int64]) ->
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal")
+    ax.set_anchor("C")
     ax.legend(loc="upper right", fontsize=7)
