@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 import navrl
+from navrl.agents.algorithms import get_algorithm
 
 META_NAME = "navrl.json"
 SHIPPED_DIR = Path(__file__).parent / "shipped"
@@ -123,7 +124,6 @@ def read_meta(path: str | Path) -> dict[str, Any]:
 
 def load_model(path: str | Path, env: Any = None) -> tuple[Any, dict[str, Any]]:
     """(model, metadata) of an agent file or checkpoint."""
-    from navrl.agents.algorithms import get_algorithm
 
     meta = read_meta(path)
     cls = get_algorithm(meta["algo"]).cls
@@ -157,7 +157,7 @@ class AgentPolicy:
         self.sensing: str = self.meta["sensing"]
         self.name = self.meta.get("name") or f"{self.meta['algo']}:{self.path.stem}"
         self.deterministic = deterministic
-        self._recurrent = self.meta["algo"] == "recurrent-ppo"
+        self._recurrent = get_algorithm(self.meta["algo"]).recurrent
         self._state: Any = None
 
     def check_env(self, env_id: str, observation_space: Any) -> None:

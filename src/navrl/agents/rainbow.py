@@ -396,6 +396,7 @@ class RainbowNetwork(BasePolicy):
         dueling: bool,
         noisy: bool,
         normalize_images: bool = True,
+        head_in: int | None = None,
     ) -> None:
         super().__init__(
             observation_space, action_space, features_extractor=features_extractor, normalize_images=normalize_images
@@ -410,15 +411,21 @@ class RainbowNetwork(BasePolicy):
         self.noisy = noisy
         self.n_actions = int(action_space.n)
         # the last hidden layer is split into the value and advantage streams when dueling
+        # (a recurrent subclass puts its LSTM between the features and the trunk: head_in = its width)
         trunk, head = net_arch[:-1], net_arch[-1:]
-        self.trunk = _mlp([features_dim, *trunk], activation_fn, noisy=False, last_activation=True)
-        width = trunk[-1] if trunk else features_dim
+        head_in = features_dim if head_in is None else head_in
+        self.trunk = _mlp([head_in, *trunk], activation_fn, noisy=False, last_activation=True)
+        width = trunk[-1] if trunk else head_in
         self.advantage = _mlp([width, *head, self.n_actions * n_atoms], activation_fn, noisy, last_activation=False)
         self.value = _mlp([width, *head, n_atoms], activation_fn, noisy, last_activation=False) if dueling else None
         self.register_buffer("support", th.linspace(v_min, v_max, n_atoms) if n_atoms > 1 else th.zeros(1))
 
     def forward(self, obs: PyTorchObs) -> th.Tensor:
-        hidden = self.trunk(self.extract_features(obs, self.features_extractor))
+        return self.head(self.extract_features(obs, self.features_extractor))
+
+    def head(self, features: th.Tensor) -> th.Tensor:
+        """(batch, n_actions, n_atoms) logits from (batch, head input) features: trunk, then the streams."""
+        hidden = self.trunk(features)
         adv = self.advantage(hidden).view(-1, self.n_actions, self.n_atoms)
         if self.value is None:
             return adv
@@ -427,10 +434,13 @@ class RainbowNetwork(BasePolicy):
 
     def q_values(self, obs: PyTorchObs) -> th.Tensor:
         """(batch, n_actions) expected values."""
-        out = self(obs)
+        return self.expected(self(obs))
+
+    def expected(self, logits: th.Tensor) -> th.Tensor:
+        """(..., n_actions) expected values of (..., n_actions, n_atoms) logits."""
         if self.n_atoms == 1:
-            return out.squeeze(-1)
-        return (out.softmax(dim=-1) * self.support).sum(-1)
+            return logits.squeeze(-1)
+        return (logits.softmax(dim=-1) * self.support).sum(-1)
 
     def reset_noise(self) -> None:
         for module in self.modules():
@@ -723,15 +733,14 @@ class Rainbow(OffPolicyAlgorithm):
         if _init_setup_model:
             self._setup_model()
 
-    def _setup_model(self) -> None:
+    def _replay_buffer(self) -> tuple[type[ReplayBuffer], dict[str, Any]]:
+        """The replay buffer class for this observation space and its extra arguments."""
         is_dict = isinstance(self.observation_space, spaces.Dict)
-        self.replay_buffer_class = PrioritizedNStepDictReplayBuffer if is_dict else PrioritizedNStepReplayBuffer
-        self.replay_buffer_kwargs = {
-            "n_steps": self.n_step,
-            "gamma": self.gamma,
-            "prioritized": self.prioritized,
-            "alpha": self.alpha,
-        }
+        kwargs = {"n_steps": self.n_step, "gamma": self.gamma, "prioritized": self.prioritized, "alpha": self.alpha}
+        return (PrioritizedNStepDictReplayBuffer if is_dict else PrioritizedNStepReplayBuffer), kwargs
+
+    def _setup_model(self) -> None:
+        self.replay_buffer_class, self.replay_buffer_kwargs = self._replay_buffer()
         self.policy_kwargs.update({k: getattr(self, k) for k in _NET_KEYS})
         super()._setup_model()
         self.q_net = self.policy.q_net

@@ -23,6 +23,7 @@ import importlib
 import json
 import math
 import os
+import re
 import subprocess
 import time
 from dataclasses import asdict, dataclass, field
@@ -109,6 +110,9 @@ def _merge(base: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+_FLOAT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
+
+
 def parse_overrides(items: list[str]) -> dict[str, Any]:
     """``["hyperparams.learning_rate=1e-3", "num_envs=64"]`` -> a nested dict (values parsed as YAML)."""
     out: dict[str, Any] = {}
@@ -120,6 +124,8 @@ def parse_overrides(items: list[str]) -> dict[str, Any]:
             value = yaml.safe_load(raw)
         except yaml.YAMLError as err:
             raise ValueError(f"override {item!r}: the value is not valid YAML ({err})") from None
+        if isinstance(value, str) and _FLOAT.fullmatch(value.strip()):
+            value = float(value)  # YAML 1.1 reads 1e-3 (no dot) as a string
         node = out
         *parents, leaf = key.split(".")
         for part in parents:
@@ -196,7 +202,7 @@ def build_model(config: TrainConfig, venv: Any) -> Any:
 
     entry = get_algorithm(config.algo)
     is_dict = isinstance(venv.observation_space, spaces.Dict)
-    if config.algo == "recurrent-ppo":
+    if entry.recurrent:
         policy = "MultiInputLstmPolicy" if is_dict else "MlpLstmPolicy"
     else:
         policy = "MultiInputPolicy" if is_dict else "MlpPolicy"

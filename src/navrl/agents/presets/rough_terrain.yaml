@@ -99,3 +99,31 @@ recurrent-ppo:
     gamma: 0.99
     ent_coef: 0.01
     policy_kwargs: {net_arch: [64, 64], lstm_hidden_size: 64}
+
+# Rainbow-LSTM (navrl.agents.rainbow_lstm), seed 000's agent: encoder -> LSTM 64 -> FC 64 -> dueling
+# C51 heads; sequences of 8 burn-in + 16 learnt steps, 32 sequences (512 learnt steps) per gradient
+# step, one gradient step per batch step of 256 rows (replay ratio 2). Values: C51 over [-10, 80]
+# (the rings pay ~26 in all, the goal 50).
+rainbow-lstm:
+  num_envs: 256
+  torch_threads: 1
+  eval_every: 250000
+  env: {pool: {size: 8, refresh_every_steps: 20000}}
+  hyperparams:
+    learning_rate: 5.0e-4
+    buffer_size: 1000000
+    learning_starts: 20000
+    batch_size: 32
+    burn_in: 8
+    sequence_length: 16
+    lstm_hidden_size: 64
+    train_freq: 1
+    gradient_steps: 1
+    target_update_interval: 8000
+    exploration_fraction: 0.1
+    exploration_final_eps: 0.02
+    gamma: 0.99
+    n_step: 3
+    v_min: -10.0
+    v_max: 80.0
+    policy_kwargs: {net_arch: [64, 64]}

@@ -1,0 +1,202 @@
+"""Rainbow-LSTM (navrl.agents.rainbow_lstm): sequence replay, stored states, resets, targets, save/load, registry."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+from stable_baselines3.common.env_util import make_vec_env
+
+from navrl.agents.agent_file import AgentPolicy, read_meta
+from navrl.agents.algorithms import get_algorithm
+from navrl.agents.rainbow_lstm import RainbowLSTM, SequenceReplayBuffer, SequenceSamples
+from navrl.agents.train import TrainConfig, resolve_config, train
+from navrl.envs.pomdp import KeepObservationEntries, cartpole_without_velocities
+
+SMALL: dict[str, Any] = {
+    "learning_starts": 64,
+    "buffer_size": 4000,
+    "batch_size": 8,
+    "burn_in": 2,
+    "sequence_length": 4,
+    "lstm_hidden_size": 16,
+    "train_freq": 1,
+    "gradient_steps": 1,
+    "target_update_interval": 100,
+    "v_min": 0.0,
+    "v_max": 100.0,
+    "policy_kwargs": {"net_arch": [16, 16]},
+}
+
+
+def _cartpole(n_envs: int = 4):
+    return make_vec_env(cartpole_without_velocities, n_envs=n_envs, seed=0)
+
+
+def _buffer(rows: int, n_envs: int, seq_len: int, prioritized: bool = True) -> SequenceReplayBuffer:
+    space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+    return SequenceReplayBuffer(
+        rows * n_envs, space, gym.spaces.Discrete(2), n_envs=n_envs, seq_len=seq_len, lstm_hidden_size=2,
+        prioritized=prioritized,
+    )  # fmt: skip
+
+
+def _add(buffer: SequenceReplayBuffer, t: int, dones: np.ndarray) -> None:
+    n = buffer.n_envs
+    buffer.pending_state = (np.full((n, 2), t, np.float32), np.full((n, 2), -t, np.float32))
+    obs = np.full((n, 1), t, np.float32)
+    buffer.add(obs, obs + 0.5, np.zeros(n), np.full(n, float(t)), dones, [{} for _ in range(n)])
+
+
+@pytest.mark.parametrize("prioritized", [True, False])
+def test_sequences_are_consecutive_steps_of_one_row_and_never_cross_the_write_position(prioritized):
+    buffer = _buffer(rows=10, n_envs=3, seq_len=4, prioritized=prioritized)
+    with pytest.raises(ValueError, match="no complete sequence"):
+        buffer.sample_sequences(4)
+    for t in range(23):  # wraps around the 10 rows twice
+        _add(buffer, t, np.zeros(3, bool))
+    assert buffer.n_sequences == 7
+    if prioritized:  # the newest 3 rows start no complete sequence: no mass
+        newest = (buffer.pos - 1) % 10
+        for age in range(3):
+            assert np.all(buffer.tree.get(((newest - age) % 10) * 3 + np.arange(3)) == 0)
+    data = buffer.sample_sequences(256)
+    obs = data.observations.squeeze(-1).numpy()  # (time, batch): the step counter t
+    assert obs.shape == (4, 256)
+    assert np.all(np.diff(obs, axis=0) == 1)  # consecutive, no jump over the write position
+    assert obs.min() >= 13 and obs.max() <= 22  # only the 10 rows held now
+    assert th.equal(data.state[0][:, 0], data.observations[0, :, 0])  # the stored state of the first step
+    assert th.all(data.episode_starts == 0)
+
+
+def test_episode_starts_inside_a_sequence_follow_the_ends():
+    buffer = _buffer(rows=8, n_envs=1, seq_len=6, prioritized=False)
+    for t in range(8):
+        _add(buffer, t, np.array([t == 2]))
+    data = buffer.sample_sequences(16)
+    for b in range(16):
+        first = int(data.observations[0, b, 0])
+        ends = [first + i for i in range(6) if first + i == 2]
+        expected = np.zeros(6)
+        if ends:
+            expected[ends[0] - first + 1 :][:1] = 1.0  # the step after t = 2 starts an episode
+        assert np.array_equal(data.episode_starts[:, b].numpy(), expected)
+        assert np.array_equal(data.ended[:, b].numpy(), (np.arange(first, first + 6) == 2).astype(np.float32))
+
+
+def test_n_step_targets_inside_a_sequence_stop_at_ends_and_at_the_sequence_end():
+    model = RainbowLSTM("MlpPolicy", _cartpole(1), n_step=3, gamma=0.5, **{**SMALL, "burn_in": 1})
+    time = 6
+    rewards = th.tensor([[9.0], [1.0], [2.0], [4.0], [8.0], [16.0]])
+    ended = th.tensor([[0.0], [0.0], [1.0], [0.0], [0.0], [0.0]])
+    zeros = th.zeros(time, 1)
+    data = SequenceSamples(
+        zeros, zeros, zeros.long(), rewards, zeros, ended, zeros, (zeros, zeros), th.ones(1), np.zeros(1)
+    )
+    returns, discounts, end = model._nstep_targets(data, burn=1, n=3)  # learnt steps are t = 1 .. 5
+    # t=1: 1 + .5*2 (ends at t=2); t=2: 2 (ends); t=3: 4 + .5*8 + .25*16; t=4: 8 + .5*16 (sequence end); t=5: 16
+    assert th.allclose(returns[:, 0], th.tensor([2.0, 2.0, 12.0, 16.0, 16.0]))
+    assert th.allclose(discounts[:, 0], th.tensor([0.25, 0.5, 0.125, 0.25, 0.5]))
+    assert end[:, 0].tolist() == [1, 1, 4, 4, 4]  # indices into the learnt steps
+
+
+def test_collection_zeroes_the_state_of_rows_whose_episode_ended():
+    venv = _cartpole(4)
+    model = RainbowLSTM("MlpPolicy", venv, **SMALL)
+    model.learn(800)
+    buffer = model.replay_buffer
+    assert isinstance(buffer, SequenceReplayBuffer) and model._n_updates > 0
+    rows = buffer.pos
+    ended = np.logical_or(buffer.dones[: rows - 1], buffer.timeouts[: rows - 1])
+    after_end = buffer.states_h[1:rows][ended]
+    assert ended.sum() >= 4 and np.all(after_end == 0)  # the step after an end starts from zeros
+    assert np.any(buffer.states_h[1:rows][~ended] != 0)  # elsewhere the state is carried
+
+
+def test_predict_carries_the_state_and_episode_start_resets_it(tmp_path):
+    venv = _cartpole(3)
+    model = RainbowLSTM("MlpPolicy", venv, **SMALL)
+    model.learn(300)
+    obs = venv.reset()
+    _, fresh = model.predict(obs, deterministic=True)
+    _, carried = model.predict(obs, state=fresh, deterministic=True)
+    assert not np.allclose(carried[0], fresh[0])
+    _, reset = model.predict(obs, state=carried, episode_start=np.ones(3), deterministic=True)
+    assert np.allclose(reset[0], fresh[0])
+    path = tmp_path / "model.zip"
+    model.save(path)
+    loaded = RainbowLSTM.load(path)
+    for _ in range(5):  # the same actions and states along a rollout
+        a, s = model.predict(obs, state=carried, deterministic=True)
+        b, t = loaded.predict(obs, state=carried, deterministic=True)
+        assert np.array_equal(a, b) and np.allclose(s[0], t[0])
+        obs, _, _, _ = venv.step(a)
+        carried = s
+    with pytest.raises(ValueError, match="state must be"):
+        model.predict(obs, state=(np.zeros((3, 5)), np.zeros((3, 5))))
+
+
+@pytest.mark.parametrize(
+    "switches",
+    [{"distributional": False}, {"dueling": False, "double_q": False}, {"prioritized": False, "n_step": 1},
+     {"noisy": True, "exploration_initial_eps": 0.0, "exploration_final_eps": 0.0}, {"burn_in": 0}],
+)  # fmt: skip
+def test_every_component_switch_trains(switches):
+    model = RainbowLSTM("MlpPolicy", _cartpole(2), **{**SMALL, **switches})
+    model.learn(300)
+    assert model._n_updates > 0
+    loss = model.logger.name_to_value.get("train/loss")
+    assert loss is None or np.isfinite(loss)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [({"burn_in": -1}, "burn_in"), ({"sequence_length": 0}, "sequence_length"), ({"priority_eta": 2.0}, "priority_eta"),
+     ({"lstm_hidden_size": 0}, "lstm_hidden_size"), ({"buffer_size": 8}, "sequence length")],
+)  # fmt: skip
+def test_bad_arguments_raise_value_errors_that_name_them(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        RainbowLSTM("MlpPolicy", _cartpole(2), **{**SMALL, **kwargs})
+
+
+def test_keep_observation_entries_checks_its_input():
+    env = cartpole_without_velocities()
+    assert env.observation_space.shape == (2,)
+    obs, _ = env.reset(seed=0)
+    full, _ = gym.make("CartPole-v1").reset(seed=0)
+    assert np.array_equal(obs, full[[0, 2]])
+    with pytest.raises(ValueError, match="keep"):
+        KeepObservationEntries(gym.make("CartPole-v1"), keep=(0, 4))
+
+
+def test_registered_trained_by_navrl_train_resumed_and_evaluated_with_its_state(tmp_path):
+    from navrl.eval.evaluate import evaluate
+    from navrl.eval.test_sets import load_test_set
+
+    entry = get_algorithm("rainbow-lstm")
+    assert entry.cls is RainbowLSTM and entry.off_policy and entry.recurrent
+    overrides = {
+        "num_envs": 16,
+        "checkpoint_every": 1024,
+        "timesteps": 2048,
+        "eval_every": 0,
+        "eval_test_set": "",
+        "env": {"terrain": {"size_m": 60.0}, "pool": {"size": 2, "refresh_every_steps": 0}},
+        "hyperparams": {"learning_starts": 256, "buffer_size": 4000, "batch_size": 8, "lstm_hidden_size": 16},
+    }
+    config = resolve_config("navrl/RoughTerrain-v0", "rainbow-lstm", "immediate", overrides)
+    assert config.hyperparams["burn_in"] == 8 and config.hyperparams["v_max"] == 80.0
+    train(config, tmp_path / "run", progress=False)
+    assert (tmp_path / "run" / "checkpoints" / "last_replay_buffer.pkl").stat().st_size > 0
+    longer = TrainConfig(**{**config.__dict__, "timesteps": 3072})
+    final = train(longer, tmp_path / "run", resume=True, progress=False)
+    assert read_meta(final)["timesteps"] >= 3072
+    agent = AgentPolicy(final)
+    assert isinstance(agent.model, RainbowLSTM)
+    cases = load_test_set("rough-terrain-100")
+    result = evaluate(agent, cases, sensing="immediate", max_episode_steps=30)
+    assert len(result.records) == 100
+    assert agent._state is not None and agent._state[0].shape == (100, 16)  # one LSTM state per case
