@@ -94,9 +94,19 @@ def test_n_step_targets_inside_a_sequence_stop_at_ends_and_at_the_sequence_end()
     ended = th.tensor([[0.0], [0.0], [1.0], [0.0], [0.0], [0.0]])
     zeros = th.zeros(time, 1)
     data = SequenceSamples(
-        zeros, zeros, zeros.long(), rewards, zeros, ended, zeros, (zeros, zeros), th.ones(1), np.zeros(1)
+        observations=zeros,
+        actions=zeros.long(),
+        rewards=rewards,
+        terminated=zeros,
+        ended=ended,
+        episode_starts=zeros,
+        state=(zeros, zeros),
+        weights=th.ones(1),
+        indices=np.zeros(1),
+        rows=np.zeros((time, 1)),
+        cols=np.zeros((time, 1)),
     )
-    returns, discounts, end = model._nstep_targets(data, burn=1, n=3)  # learnt steps are t = 1 .. 5
+    returns, discounts, end = model._nstep_targets(data, burn=1, n=3, learn=5)  # learnt steps are t = 1 .. 5
     # t=1: 1 + .5*2 (ends at t=2); t=2: 2 (ends); t=3: 4 + .5*8 + .25*16; t=4: 8 + .5*16 (sequence end); t=5: 16
     assert th.allclose(returns[:, 0], th.tensor([2.0, 2.0, 12.0, 16.0, 16.0]))
     assert th.allclose(discounts[:, 0], th.tensor([0.25, 0.5, 0.125, 0.25, 0.5]))
@@ -200,3 +210,38 @@ def test_registered_trained_by_navrl_train_resumed_and_evaluated_with_its_state(
     result = evaluate(agent, cases, sensing="immediate", max_episode_steps=30)
     assert len(result.records) == 100
     assert agent._state is not None and agent._state[0].shape == (100, 16)  # one LSTM state per case
+
+
+def test_bootstrap_values_equal_reading_each_stored_next_observation_after_its_step():
+    """The shortcut (step e + 1 of the sequence as e's next observation) matches the definition."""
+    model = RainbowLSTM("MlpPolicy", _cartpole(2), **{**SMALL, "burn_in": 2, "sequence_length": 5})
+    buffer = model.replay_buffer
+    rng = np.random.default_rng(0)
+    obs = rng.normal(size=(2, 2)).astype(np.float32)
+    for t in range(40):  # episodes end every 7 steps, alternately terminated and truncated
+        end = t % 7 == 6
+        truncated = end and t % 14 == 13
+        nxt = rng.normal(size=(2, 2)).astype(np.float32)
+        buffer.pending_state = (rng.normal(size=(2, 16)).astype(np.float32), np.zeros((2, 16), np.float32))
+        infos = [{"TimeLimit.truncated": truncated} for _ in range(2)]
+        buffer.add(obs, nxt, np.zeros(2), np.ones(2), np.array([end, end]), infos)
+        obs = rng.normal(size=(2, 2)).astype(np.float32) if end else nxt
+    data = buffer.sample_sequences(64)
+    with th.no_grad():
+        _, online_next, target_next = model._unroll_sequences(buffer, data)
+    burn, time = 2, data.actions.shape[0]
+    checked = 0
+    for net, values in ((model.q_net, online_next), (model.q_net_target, target_next)):
+        for b in range(64):
+            state = (data.state[0][b : b + 1], data.state[1][b : b + 1])
+            for t in range(time - 1):
+                with th.no_grad():
+                    obs_t = net.encode(data.observations[t, b : b + 1])
+                    state = net.step(obs_t, state, data.episode_starts[t, b : b + 1])
+                    if t < burn or data.terminated[t, b] > 0:
+                        continue
+                    final = buffer.next_observations_at(data.rows[t : t + 1, b], data.cols[t : t + 1, b])
+                    expected = net.head(net.lstm(net.encode(final), state)[0])
+                assert th.allclose(values[t - burn, b], expected[0], atol=1e-5), (b, t)
+                checked += 1
+    assert checked > 100 and ((data.ended > 0) & (data.terminated == 0)).any()  # truncations were read too

@@ -14,10 +14,12 @@ keeps its switch; :class:`RainbowLSTM` adds the recurrent training of Kapturowsk
   from the stored state of the sequence's first step, unrolls the burn-in without gradient to
   refresh that (stale) state, and learns on the remaining ``sequence_length`` steps. Inside a
   sequence the state is zeroed where an episode starts, exactly as in collection.
-* **Targets**: n-step returns inside the sequence, stopped at episode ends and at the sequence's
-  end; the bootstrap value of step ``e`` is the network's value of the stored *next* observation of
-  ``e``, read with the state after step ``e`` — so a truncated episode bootstraps from its final
-  observation, and a terminated one not at all.
+* **Targets**: n-step returns inside the sequence, stopped at episode ends and at the last learnt
+  step. The bootstrap value of step ``e`` is the value of the next observation read with the
+  state after ``e``: that is step ``e + 1`` of the sequence (each sampled sequence carries one
+  extra step for the last learnt one), so no observation is encoded twice; where the episode
+  was truncated at ``e`` the stored final observation is read instead, and a terminated one is
+  not bootstrapped.
 * **Priorities** per sequence: ``eta * max + (1 - eta) * mean`` of its steps' losses (R2D2's
   mixture); new sequences get the largest priority seen.
 * ``predict(obs, state, episode_start)`` carries the state like sb3-contrib's recurrent policies:
@@ -181,7 +183,6 @@ class SequenceSamples(NamedTuple):
     """A batch of ``batch`` sequences of ``time`` steps; arrays are (time, batch, ...)."""
 
     observations: PyTorchObs
-    next_observations: PyTorchObs
     actions: th.Tensor
     rewards: th.Tensor
     terminated: th.Tensor
@@ -196,6 +197,10 @@ class SequenceSamples(NamedTuple):
     """(batch,) importance weights."""
     indices: np.ndarray
     """(batch,) flat slots of the first steps, for :meth:`SequenceReplayBuffer.update_priorities`."""
+    rows: np.ndarray
+    """(time, batch) buffer rows of the steps (with ``cols``: :meth:`SequenceReplayBuffer.next_observations_at`)."""
+    cols: np.ndarray
+    """(time, batch) env columns of the steps."""
 
 
 class _SequenceMixin:
@@ -295,7 +300,6 @@ class _SequenceMixin:
         to = self.to_torch  # type: ignore[attr-defined]
         return SequenceSamples(
             observations=self._take(self.observations, rows, cols, env),
-            next_observations=self._take(self.next_observations, rows, cols, env),
             actions=to(self.actions[rows, cols].reshape(rows.shape)).long(),
             rewards=to(self._normalize_reward(self.rewards[rows, cols], env)),  # type: ignore[attr-defined]
             terminated=to(dones * (1.0 - timeouts)),
@@ -304,7 +308,13 @@ class _SequenceMixin:
             state=(to(self.states_h[starts, envs]), to(self.states_c[starts, envs])),
             weights=weights,
             indices=indices,
+            rows=rows,
+            cols=cols,
         )
+
+    def next_observations_at(self, rows: np.ndarray, cols: np.ndarray, env: VecNormalize | None = None) -> PyTorchObs:
+        """The stored next observations of steps (``rows``, ``cols``): a truncated episode's last one."""
+        return self._take(self.next_observations, rows, cols, env)
 
     def _take(self, store: Any, rows: np.ndarray, cols: np.ndarray, env: VecNormalize | None) -> PyTorchObs:
         to = self.to_torch  # type: ignore[attr-defined]
@@ -370,10 +380,18 @@ def _flat(obs: PyTorchObs) -> PyTorchObs:
     return obs.flatten(0, 1)
 
 
-def _slice(obs: PyTorchObs, start: int) -> PyTorchObs:
+def _steps(obs: PyTorchObs, start: int, stop: int) -> PyTorchObs:
+    """Time steps ``start:stop`` of a (time, batch, ...) observation."""
     if isinstance(obs, dict):
-        return {k: v[start:] for k, v in obs.items()}
-    return obs[start:]
+        return {k: v[start:stop] for k, v in obs.items()}
+    return obs[start:stop]
+
+
+def _step(obs: PyTorchObs, t: int) -> PyTorchObs:
+    """Time step ``t`` of a (time, batch, ...) observation: (batch, ...)."""
+    if isinstance(obs, dict):
+        return {k: v[t] for k, v in obs.items()}
+    return obs[t]
 
 
 class RainbowLSTM(Rainbow):
@@ -435,7 +453,7 @@ class RainbowLSTM(Rainbow):
     def _replay_buffer(self) -> tuple[type[ReplayBuffer], dict[str, Any]]:
         is_dict = isinstance(self.observation_space, spaces.Dict)
         kwargs = {
-            "seq_len": self.burn_in + self.sequence_length,
+            "seq_len": self.burn_in + self.sequence_length + 1,  # + the step that bootstraps the last one
             "lstm_hidden_size": self.lstm_hidden_size,
             "prioritized": self.prioritized,
             "alpha": self.alpha,
@@ -498,13 +516,6 @@ class RainbowLSTM(Rainbow):
 
     # ------------------------------------------------------------------ learning
 
-    def _bootstrap(self, net: RecurrentRainbowNetwork, next_obs: PyTorchObs, h: th.Tensor, c: th.Tensor) -> th.Tensor:
-        """(time, batch, n_actions, n_atoms) logits of each step's next observation, read after that step."""
-        time, batch = h.shape[:2]
-        features = net.encode(_flat(next_obs))
-        h_next, _ = net.lstm(features, (h.flatten(0, 1), c.flatten(0, 1)))
-        return net.head(h_next).view(time, batch, net.n_actions, net.n_atoms)
-
     def train(self, gradient_steps: int, batch_size: int = 32) -> None:
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
@@ -512,39 +523,25 @@ class RainbowLSTM(Rainbow):
         assert isinstance(buffer, _SequenceMixin)
         if buffer.n_sequences < 1:
             return
-        burn, n = self.burn_in, self.n_step
         losses = []
         for _ in range(gradient_steps):
             if self.noisy:
                 self.q_net.reset_noise()
                 self.q_net_target.reset_noise()
             data = buffer.sample_sequences(batch_size, env=self._vec_normalize_env)
-            time, batch = data.actions.shape
-            learn = time - burn
-            # online net: burn-in without gradient, then the learnt steps
-            feats = self.q_net.encode(_flat(data.observations)).view(time, batch, -1)
-            state = data.state
-            if burn:
-                with th.no_grad():
-                    _, _, state = self.q_net.unroll(feats[:burn].detach(), state, data.episode_starts[:burn])
-            h, c, _ = self.q_net.unroll(feats[burn:], state, data.episode_starts[burn:])
-            logits = self.q_net.head(h.flatten(0, 1)).view(learn, batch, self._n_actions, self.n_atoms)
+            logits, online_next, target_next = self._unroll_sequences(buffer, data)
+            learn, batch = logits.shape[:2]
+            burn = self.burn_in
             with th.no_grad():
-                next_obs = _slice(data.next_observations, burn)
-                tfeats = self.q_net_target.encode(_flat(data.observations)).view(time, batch, -1)
-                h_target, c_target, _ = self.q_net_target.unroll(tfeats, data.state, data.episode_starts)
-                target_next = self._bootstrap(self.q_net_target, next_obs, h_target[burn:], c_target[burn:])
                 if self.double_q:
-                    online_next = self._bootstrap(self.q_net, next_obs, h.detach(), c.detach())
                     next_actions = self.q_net.expected(online_next).argmax(-1)
                 else:
                     next_actions = self.q_net_target.expected(target_next).argmax(-1)
-                boot = target_next.gather(2, next_actions[..., None, None].expand(-1, -1, 1, self.n_atoms)).squeeze(
-                    2
-                )  # (learn, batch, n_atoms): the chosen next action's logits
-                returns, discounts, end = self._nstep_targets(data, burn, n)
+                index = next_actions[..., None, None].expand(-1, -1, 1, self.n_atoms)
+                boot = target_next.gather(2, index).squeeze(2)  # (learn, batch, n_atoms): the chosen next action
+                returns, discounts, end = self._nstep_targets(data, burn, self.n_step, learn)
                 boot_end = boot.gather(0, end[..., None].expand(-1, -1, self.n_atoms))  # value at each window's end
-                not_done = (1.0 - data.terminated[burn:].gather(0, end)) * discounts
+                not_done = (1.0 - data.terminated[burn : burn + learn].gather(0, end)) * discounts
                 if self.distributional:
                     target = project_distribution(
                         boot_end.softmax(-1).flatten(0, 1),
@@ -554,9 +551,10 @@ class RainbowLSTM(Rainbow):
                     ).view(learn, batch, self.n_atoms)
                 else:
                     target = returns[..., None] + not_done[..., None] * boot_end
-            chosen = logits.gather(2, data.actions[burn:, :, None, None].expand(-1, -1, 1, self.n_atoms)).squeeze(2)
+            actions = data.actions[burn : burn + learn, :, None, None].expand(-1, -1, 1, self.n_atoms)
+            chosen = logits.gather(2, actions).squeeze(2)
             if self.distributional:
-                per_step = -(target * chosen.log_softmax(-1)).sum(-1)  # (learn, batch)
+                per_step = -(target * chosen.log_softmax(-1)).sum(-1)  # (learn, batch) cross-entropy
             else:
                 per_step = th.nn.functional.smooth_l1_loss(chosen, target, reduction="none").squeeze(-1)
             loss = (data.weights[None, :] * per_step).mean()
@@ -574,21 +572,65 @@ class RainbowLSTM(Rainbow):
         if self.prioritized:
             self.logger.record("train/per_beta", buffer.beta)
 
-    def _nstep_targets(self, data: SequenceSamples, burn: int, n: int) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
+    def _unroll_sequences(
+        self, buffer: _SequenceMixin, data: SequenceSamples
+    ) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
+        """Online logits of the learnt steps, and the online / target logits of each learnt step's next observation.
+
+        A sampled sequence holds ``burn_in + sequence_length + 1`` steps; the last one is read only
+        to bootstrap the step before it. The next observation of step ``e`` is step ``e + 1``'s,
+        read with the state after ``e`` — except where the episode ended at ``e``: a termination
+        needs no bootstrap, and a truncation reads its stored final observation, from the state after ``e``.
+        """
+        burn = self.burn_in
+        time = data.actions.shape[0]
+        learn = time - burn - 1
+        starts = data.episode_starts
+        q, q_target = self.q_net, self.q_net_target
+        with th.no_grad():
+            state = data.state
+            if burn:
+                burn_features = q.encode(_flat(_steps(data.observations, 0, burn))).unflatten(0, (burn, -1))
+                state = q.unroll(burn_features, state, starts[:burn])[2]
+        features = q.encode(_flat(_steps(data.observations, burn, burn + learn))).unflatten(0, (learn, -1))
+        h, c, state = q.unroll(features, state, starts[burn : burn + learn])
+        logits = q.head(h.flatten(0, 1)).unflatten(0, (learn, -1))  # (learn, batch, n_actions, n_atoms)
+        with th.no_grad():
+            last = q.step(
+                q.encode(_step(data.observations, time - 1)), (state[0].detach(), state[1].detach()), starts[-1]
+            )
+            online_next = th.cat([logits[1:].detach(), q.head(last[0])[None]])
+            th_all, tc_all, _ = q_target.unroll(
+                q_target.encode(_flat(data.observations)).unflatten(0, (time, -1)), data.state, starts
+            )
+            target_next = q_target.head(th_all[burn + 1 :].flatten(0, 1)).unflatten(0, (learn, -1))
+            truncated = (data.ended[burn : burn + learn] > 0) & (data.terminated[burn : burn + learn] == 0)
+            if truncated.any():
+                t, b = truncated.nonzero(as_tuple=True)
+                steps, envs = burn + t.cpu().numpy(), b.cpu().numpy()
+                final_obs = buffer.next_observations_at(data.rows[steps, envs], data.cols[steps, envs])
+                nets = ((q, h, c, online_next), (q_target, th_all[burn:], tc_all[burn:], target_next))
+                for net, hs, cs, out in nets:
+                    h_next, _ = net.lstm(net.encode(final_obs), (hs[t, b].detach(), cs[t, b].detach()))
+                    out[t, b] = net.head(h_next)
+        return logits, online_next, target_next
+
+    def _nstep_targets(
+        self, data: SequenceSamples, burn: int, n: int, learn: int
+    ) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
         """(returns, gamma ** k, window end) of the learnt steps' n-step windows, each (learn, batch).
 
         A window of step t covers t .. t + k - 1 with k <= n, stopped at the first episode end and at
-        the sequence's last step; ``end`` indexes the learnt steps (0 = the first learnt step).
+        the last learnt step; ``end`` indexes the learnt steps (0 = the first learnt step).
         """
-        rewards, ended = data.rewards[burn:], data.ended[burn:]
-        learn = rewards.shape[0]
+        rewards, ended = data.rewards[burn : burn + learn], data.ended[burn : burn + learn]
         t = th.arange(learn, device=rewards.device)
         k = th.arange(n, device=rewards.device)
         idx = (t[:, None] + k[None, :]).clamp(max=learn - 1)  # (learn, n)
         stop_here = ended[idx] > 0  # (learn, n, batch)
         stop_here |= (t[:, None] + k[None, :] >= learn - 1)[..., None]
         stop_here[:, -1] = True
-        stop = stop_here.float().argmax(dim=1)  # first True: (learn, batch)
+        stop = stop_here.float().argmax(dim=1)  # the first True: (learn, batch)
         mask = (k[None, :, None] <= stop[:, None, :]).float()
         gammas = self.gamma ** k.float()
         returns = (rewards[idx] * gammas[None, :, None] * mask).sum(1)
