@@ -3,10 +3,10 @@
 Both agents see only cart position and pole angle (``navrl.envs.pomdp.cartpole_without_velocities``)
 and train for the same number of steps with the same Rainbow settings; the recurrent one learns on
 sequences with a burn-in (navrl.agents.rainbow_lstm). Each final model is evaluated greedily for 20
-episodes on fresh seeds. The issue 5 claim: the LSTM variant solves it (mean return >= 400 of the
+episodes on fresh seeds. The issue 5 claim: the LSTM variant solves it (mean return >= 475 of the
 500 maximum here) and the feed-forward one does not. Writes benchmarks/results/rainbow_lstm_cartpole.json.
 
-    .venv/bin/python benchmarks/rainbow_lstm_cartpole.py [--timesteps 100000] [--seed 0]
+    .venv/bin/python benchmarks/rainbow_lstm_cartpole.py [--timesteps 150000] [--seed 0]
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ AGENTS: dict[str, tuple[Any, dict[str, Any]]] = {
     # the feed-forward agent gets the same learnt steps per gradient step and a wider net
     "rainbow": (Rainbow, {"batch_size": 256, "policy_kwargs": {"net_arch": [128, 128]}}),
 }
-SOLVED = 400.0
+SOLVED = 475.0  # CartPole-v1's own threshold
 
 
 def run(name: str, timesteps: int, n_envs: int, seed: int) -> dict[str, Any]:
@@ -77,7 +77,7 @@ def run(name: str, timesteps: int, n_envs: int, seed: int) -> dict[str, Any]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--timesteps", type=int, default=100_000)
+    parser.add_argument("--timesteps", type=int, default=150_000)
     parser.add_argument("--n-envs", type=int, default=8)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results" / "rainbow_lstm_cartpole.json")

@@ -127,3 +127,26 @@ rainbow-lstm:
     v_min: -10.0
     v_max: 80.0
     policy_kwargs: {net_arch: [64, 64]}
+  sensing:
+    # seed 000's self-attention modules on every input (navrl.agents.extractors): sigmoid gates
+    # on the state vector; for the elevation patch a softmax over the cells of the patch
+    # embedding (and the gates on the state). `--set hyperparams.policy_kwargs.features_extractor_kwargs.attention=false`
+    # trains the same network without them.
+    zero: &state_attention
+      hyperparams:
+        policy_kwargs:
+          net_arch: [64, 64]
+          features_extractor_class: StateAttentionExtractor
+          features_extractor_kwargs: {attention: true}
+    immediate: *state_attention
+    # The patch makes each gradient step ~4x dearer (the learner sets the pace): one gradient step
+    # per two batch steps (replay ratio 1) and a 300k buffer (each step stores two 4 KB patches).
+    local-centered: &patch_attention
+      hyperparams:
+        train_freq: 2
+        buffer_size: 300000
+        policy_kwargs:
+          net_arch: [64, 64]
+          features_extractor_class: PatchStateExtractor
+          features_extractor_kwargs: {layout: patchify, channels: [4], attention: true}
+    local-ahead: *patch_attention
