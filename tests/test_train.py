@@ -43,9 +43,14 @@ def test_presets_and_overrides():
     zero = resolve_config("navrl/RoughTerrain-v0", "ppo", "zero")
     assert "features_extractor_class" not in zero.hyperparams["policy_kwargs"]
     assert parse_overrides(["a.b.c=[1, 2]", "n=3"]) == {"a": {"b": {"c": [1, 2]}}, "n": 3}
+    # YAML 1.1 reads 1e-3 (no dot) as a string; an override means the number
+    assert parse_overrides(["lr=1e-3", "x=-2E+2", "name=e5"]) == {"lr": 0.001, "x": -200.0, "name": "e5"}
     with pytest.raises(ValueError, match=r"an override must look like key=value"):
         parse_overrides(["gamma"])
-    with pytest.raises(ValueError, match=r"unknown algorithm 'xyz'; known: a2c, dqn, ppo, rainbow, recurrent-ppo, sac"):
+    with pytest.raises(
+        ValueError,
+        match=r"unknown algorithm 'xyz'; known: a2c, dqn, ppo, rainbow, rainbow-lstm, recurrent-ppo, sac",
+    ):
         resolve_config("navrl/RoughTerrain-v0", "xyz", "zero")
     with pytest.raises(ValueError, match=r"unknown train option\(s\) \['epochs'\]"):
         resolve_config("navrl/RoughTerrain-v0", "ppo", "zero", {"epochs": 3})

@@ -61,7 +61,9 @@ def main(argv: list[str] | None = None) -> int:
     tr = sub.add_parser("train", help="train an agent on the batched env (presets + overrides, checkpoints, resume)")
     tr.add_argument("--env", default="navrl/RoughTerrain-v0")
     tr.add_argument("--sensing", default="local-ahead")
-    tr.add_argument("--algo", default="ppo", help="ppo, a2c, dqn, sac, recurrent-ppo, or a registered one")
+    tr.add_argument(
+        "--algo", default="ppo", help="ppo, a2c, dqn, sac, recurrent-ppo, rainbow, rainbow-lstm, or a registered one"
+    )
     tr.add_argument("--timesteps", type=int, default=None, help="total env steps (default: 1,000,000)")
     tr.add_argument("--seed", type=int, default=None)
     tr.add_argument(
@@ -121,11 +123,15 @@ def main(argv: list[str] | None = None) -> int:
 
 
 DEMO_POLICIES = (
+    "agent:rainbow-lstm-zero",
     "agent:ppo-zero",
     "potential-field",
+    "agent:rainbow-lstm-immediate",
     "agent:ppo-immediate",
     "ego-graph:1",
+    "agent:rainbow-lstm-local-centered",
     "agent:ppo-local-centered",
+    "agent:rainbow-lstm-local-ahead",
     "agent:ppo-local-ahead",
     "ego-graph:5",
     "greedy",
@@ -133,9 +139,11 @@ DEMO_POLICIES = (
     "bearing-only",
     "random",
 )
-"""The main job on rough-terrain-100: each shipped agent beside its matching baseline (seed 000's
-pairing: zero range vs Baseline-1, immediate range vs Baseline-2 depth 1, local range vs
-Baseline-2 depth 5), then the other baselines."""
+"""The main job on rough-terrain-100: each shipped agent (seed 000's Rainbow-LSTM with attention,
+and PPO) beside its matching baseline (seed 000's pairing: zero range vs Baseline-1, immediate
+range vs Baseline-2 depth 1, local range vs Baseline-2 depth 5), then the other baselines."""
+ATTENTION_AGENT = "rainbow-lstm-local-ahead"
+"""Its self-attention along one rough-terrain-100 episode is drawn into the demo report."""
 MOOSE_DEMO_POLICIES = ("agent:moose-ppo", "agent:moose-a2c-paper", "greedy", "a-star")
 """moose-10x10 (seed 003): navrl's learned policy, the paper's A2C as it was, Greedy, A* (full map)."""
 LIDAR_DEMO_AGENTS = {
@@ -157,6 +165,11 @@ def _demo(args: argparse.Namespace) -> int:
     test_set = args.test_set or "rough-terrain-100"
     _run_evaluations(available(DEMO_POLICIES), test_set, None, 4, out, "navrl demo", full_tables=False)
     _save_pictures(out, "navrl/RoughTerrain-v0", "zero", args.seed)
+    if ATTENTION_AGENT in shipped and args.test_set is None:
+        from navrl.eval.attention import plot_attention, record_attention
+
+        episode = record_attention(ATTENTION_AGENT, "rough-terrain-100", case=0)
+        print(f"attention of {ATTENTION_AGENT} along case 0: {plot_attention(episode, out / 'attention.png')}")
     print(f"report (tables, episode records, plots) in {out}/")
     if args.test_set is None:  # the whole main job: the other two protocols too
         _run_evaluations(available(MOOSE_DEMO_POLICIES), "moose-10x10", None, 4, out / "moose-10x10", "navrl demo")

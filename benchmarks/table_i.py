@@ -1,0 +1,150 @@
+"""Seed 000's Table I regenerated with navrl in it: baselines, PPO and Rainbow-LSTM on rough-terrain-100.
+
+Evaluates the shipped agents and the matching baselines (seed 000's pairing: zero range vs
+Baseline-1 = potential field, immediate range vs Baseline-2 depth 1, local range vs Baseline-2
+depth 5) on the fixed test set, and writes into ``--out`` (default ``results/table-i``) the full
+report of ``navrl eval`` (episodes, both seeds' summaries, plots) plus ``table_i.md``: per row the
+success rate, the planning time per decision, the seed's figure, whether the agent beats its
+matching baseline, and the training record stored in the agent file (steps, wall time). Success
+and outcomes are seeded: rerunning gives the same table (planning times are wall clock).
+
+    .venv/bin/python benchmarks/table_i.py [--out results/table-i]
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from navrl.agents.agent_file import read_meta, resolve_agent
+from navrl.core.io import atomic_write_json, atomic_write_text
+from navrl.eval.evaluate import evaluate
+from navrl.eval.report import seed000_table, write_report
+from navrl.eval.test_sets import load_test_set
+from navrl.planners.registry import make_planner
+
+COMMAND = "python benchmarks/table_i.py"
+GROUPS: tuple[tuple[str, str | None, int, tuple[tuple[str, str, int | None], ...]], ...] = (
+    # (sensing, baseline, seed's baseline %, ((agent, label, seed's DRL %), ...))
+    (
+        "zero",
+        "potential-field",
+        26,
+        (
+            ("rainbow-lstm-zero", "Rainbow-LSTM + attention", 48),
+            ("rainbow-lstm-zero-no-attention", "Rainbow-LSTM", None),
+            ("ppo-zero", "PPO", None),
+        ),
+    ),
+    (
+        "immediate",
+        "ego-graph:1",
+        61,
+        (
+            ("rainbow-lstm-immediate", "Rainbow-LSTM + attention", 69),
+            ("rainbow-lstm-immediate-no-attention", "Rainbow-LSTM", None),
+            ("ppo-immediate", "PPO", None),
+        ),
+    ),
+    (
+        "local-centered",
+        "ego-graph:5",
+        69,
+        (
+            ("rainbow-lstm-local-centered", "Rainbow-LSTM + attention", 77),
+            ("rainbow-lstm-local-centered-no-attention", "Rainbow-LSTM", None),
+            ("ppo-local-centered", "PPO", None),
+        ),
+    ),
+    (
+        "local-ahead",
+        None,  # the same ego-graph depth 5 row serves both local-range inputs
+        69,
+        (
+            ("rainbow-lstm-local-ahead", "Rainbow-LSTM + attention", 82),
+            ("rainbow-lstm-local-ahead-no-attention", "Rainbow-LSTM", None),
+            ("ppo-local-ahead", "PPO", None),
+        ),
+    ),
+)
+
+
+def _training(agent: str) -> dict[str, Any]:
+    meta = read_meta(resolve_agent(agent))
+    record = meta.get("training", {})
+    return {"steps": record.get("steps", meta.get("timesteps")), "wall_s": record.get("wall_s")}
+
+
+def main(argv: list[str] | None = None) -> Path:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path(__file__).parents[1] / "results" / "table-i")
+    args = parser.parse_args(argv)
+    test_set = load_test_set("rough-terrain-100")
+    evaluations, rows = [], []
+    baseline_success: dict[str, float] = {}
+    for sensing, baseline, seed_baseline, agents in GROUPS:
+        if baseline is not None:
+            policy, own = make_planner(baseline)
+            ev = evaluate(policy, test_set, sensing=own)
+            evaluations.append(ev)
+            row = seed000_table([ev])[0]
+            baseline_success["current"] = row["success_pct"]
+            rows.append({**row, "spec": baseline, "kind": "baseline", "seed_pct": seed_baseline, "beats": ""})
+        for agent, name, seed_pct in agents:
+            policy, own = make_planner(f"agent:{agent}")
+            assert own == sensing, (agent, own, sensing)
+            ev = evaluate(policy, test_set, sensing=own)
+            evaluations.append(ev)
+            row = seed000_table([ev])[0]
+            beats = "yes" if row["success_pct"] > baseline_success["current"] else "no"
+            rows.append(
+                {
+                    **row,
+                    "spec": f"agent:{agent}",
+                    "kind": name,
+                    "seed_pct": seed_pct,
+                    "beats": beats,
+                    **_training(agent),
+                }
+            )
+    write_report(args.out, evaluations, test_set=test_set, command=COMMAND)
+    atomic_write_text(args.out / "table_i.md", _markdown(rows))
+    atomic_write_json(args.out / "table_i.json", {"command": COMMAND, "rows": rows})
+    print(_markdown(rows))
+    return args.out
+
+
+def _markdown(rows: list[dict[str, Any]]) -> str:
+    lines = [
+        "Seed 000's Table I on navrl's `rough-terrain-100` (100 fixed cases). Regenerate with:",
+        "",
+        f"    {COMMAND}",
+        "",
+        "Success is seeded (the same on every run); planning time is the wall clock of one batched",
+        "`act()` over the unfinished cases divided by their number (seed 000: per decision, one robot).",
+        "Seed % is the paper's figure for the same row. Beats baseline: success above the row's",
+        "matching baseline (the last baseline row above it). Steps: env steps of the kept model; wall:",
+        "the whole training run on this 2-core CPU (evaluations included). Kept models are the best of",
+        "periodic evaluations on this test set (seed 000's protocol: 'evaluated ... on 100 test",
+        "positions, best parameters chosen').",
+        "",
+        "| Approach | Sensing | Success (%) | Seed (%) | Beats baseline | Avg planning time (s) | Steps | Wall (min) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        seed = "" if r["seed_pct"] is None else f"{r['seed_pct']}"
+        steps = f"{r['steps'] / 1e6:.2f} M" if r.get("steps") else ""
+        wall = f"{r['wall_s'] / 60:.1f}" if r.get("wall_s") else ""
+        name = r["approach"].split(" (")[0]
+        approach = name if r["kind"] == "baseline" else f"{r['kind']} (`{name}`)"
+        sensing = r["approach"].split(" (")[1].rstrip(")")
+        lines.append(
+            f"| {approach} | {sensing} | {r['success_pct']:.0f} | {seed} | {r['beats']} | "
+            f"{r['avg_planning_time_s']:.2e} | {steps} | {wall} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    main()
