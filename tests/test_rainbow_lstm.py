@@ -245,3 +245,25 @@ def test_bootstrap_values_equal_reading_each_stored_next_observation_after_its_s
                 assert th.allclose(values[t - burn, b], expected[0], atol=1e-5), (b, t)
                 checked += 1
     assert checked > 100 and ((data.ended > 0) & (data.terminated == 0)).any()  # truncations were read too
+
+
+def test_dict_observations_train_with_the_attention_patch_extractor():
+    import navrl
+    from navrl.agents.extractors import PatchStateExtractor
+    from navrl.agents.rainbow_lstm import DictSequenceReplayBuffer
+
+    venv = navrl.make_sb3_vec(
+        "navrl/RoughTerrain-v0", num_envs=8, sensing="local-ahead", terrain={"size_m": 60.0}, pool={"size": 2}
+    )
+    kwargs = {"layout": "patchify", "channels": [4], "attention": True}
+    policy_kwargs = {
+        "net_arch": [16],
+        "features_extractor_class": PatchStateExtractor,
+        "features_extractor_kwargs": kwargs,
+    }
+    model = RainbowLSTM("MultiInputPolicy", venv, **{**SMALL, "policy_kwargs": policy_kwargs})
+    model.learn(640)
+    assert isinstance(model.replay_buffer, DictSequenceReplayBuffer) and model._n_updates > 0
+    actions, state = model.predict(venv.reset(), deterministic=True)
+    assert actions.shape == (8,) and state[0].shape == (8, 16)
+    assert model.q_net.features_extractor.last_attention["patch"].shape == (8, 8, 8)

@@ -223,7 +223,20 @@ class _SequenceMixin:
     dones: np.ndarray
     timeouts: np.ndarray
 
-    def _init_sequences(self, seq_len: int, lstm_hidden_size: int, prioritized: bool, alpha: float) -> None:
+    def __init__(
+        self,
+        *args: Any,
+        seq_len: int = 24,
+        lstm_hidden_size: int = 64,
+        prioritized: bool = True,
+        alpha: float = 0.6,
+        **kwargs: Any,
+    ) -> None:
+        """SB3's buffer arguments, then the sequence length (stored rows per sample), the LSTM width,
+        prioritised sampling on / off and the priority exponent."""
+        super().__init__(*args, **kwargs)
+        if getattr(self, "optimize_memory_usage", False):
+            raise ValueError(f"{type(self).__name__} does not support optimize_memory_usage=True")
         if seq_len < 1 or seq_len > self.buffer_size:
             raise ValueError(
                 f"sequence length (burn_in + sequence_length = {seq_len}) must be in [1, buffer rows "
@@ -244,6 +257,11 @@ class _SequenceMixin:
         self.pending_state: tuple[np.ndarray, np.ndarray] | None = None
         """The LSTM state before the observation of the next ``add``; set by the algorithm."""
         self.tree = SumTree(self.buffer_size * self.n_envs) if prioritized else None
+
+    def add(self, *args: Any, **kwargs: Any) -> None:
+        pos = self.pos
+        super().add(*args, **kwargs)  # type: ignore[misc]
+        self._store_state(pos)
 
     def _slots(self, row: int) -> np.ndarray:
         return row * self.n_envs + np.arange(self.n_envs)
@@ -329,45 +347,9 @@ class _SequenceMixin:
 class SequenceReplayBuffer(_SequenceMixin, ReplayBuffer):
     """SB3 ``ReplayBuffer`` plus stored LSTM states and (prioritised) sequence sampling."""
 
-    def __init__(
-        self,
-        *args: Any,
-        seq_len: int = 24,
-        lstm_hidden_size: int = 64,
-        prioritized: bool = True,
-        alpha: float = 0.6,
-        **kwargs: Any,
-    ) -> None:
-        super().__init__(*args, **kwargs)
-        if self.optimize_memory_usage:
-            raise ValueError("SequenceReplayBuffer does not support optimize_memory_usage=True")
-        self._init_sequences(seq_len, lstm_hidden_size, prioritized, alpha)
-
-    def add(self, *args: Any, **kwargs: Any) -> None:
-        pos = self.pos
-        super().add(*args, **kwargs)
-        self._store_state(pos)
-
 
 class DictSequenceReplayBuffer(_SequenceMixin, DictReplayBuffer):
     """:class:`SequenceReplayBuffer` for Dict observations (on SB3's ``DictReplayBuffer``)."""
-
-    def __init__(
-        self,
-        *args: Any,
-        seq_len: int = 24,
-        lstm_hidden_size: int = 64,
-        prioritized: bool = True,
-        alpha: float = 0.6,
-        **kwargs: Any,
-    ) -> None:
-        super().__init__(*args, **kwargs)
-        self._init_sequences(seq_len, lstm_hidden_size, prioritized, alpha)
-
-    def add(self, *args: Any, **kwargs: Any) -> None:
-        pos = self.pos
-        super().add(*args, **kwargs)
-        self._store_state(pos)
 
 
 # --------------------------------------------------------------------------- the algorithm
