@@ -128,18 +128,23 @@ def test_cli_demo_writes_a_report(tmp_path):
     assert main(["demo", "--test-set", str(path), "--out", str(out)]) == 0
     rows = json.loads((out / "results.json").read_text())["seed000"]
     approaches = [r["approach"] for r in rows]
-    # each shipped agent beside its matching baseline (seed 000's pairing), then the other baselines
-    assert approaches[:4] == [
+    # each shipped agent (Rainbow-LSTM, PPO) beside its matching baseline (seed 000's pairing), then the others
+    assert approaches[:6] == [
+        "rainbow-lstm-zero (zero)",
         "ppo-zero (zero)",
         "potential-field (zero)",
+        "rainbow-lstm-immediate (immediate)",
         "ppo-immediate (immediate)",
         "ego-graph:1 (immediate)",
     ]
-    assert approaches[4:7] == [
+    assert approaches[6:11] == [
+        "rainbow-lstm-local-centered (local-centered)",
         "ppo-local-centered (local-centered)",
+        "rainbow-lstm-local-ahead (local-ahead)",
         "ppo-local-ahead (local-ahead)",
         "ego-graph:5 (local-ahead)",
     ]
+    assert (out / "attention.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"  # seed 000's attention picture
     assert any("(full map)" in r["approach"] for r in rows)
     assert (out / "episode.png").stat().st_size > 0 and (out / "trajectories.png").stat().st_size > 0
 

@@ -165,7 +165,7 @@ def _demo(args: argparse.Namespace) -> int:
     test_set = args.test_set or "rough-terrain-100"
     _run_evaluations(available(DEMO_POLICIES), test_set, None, 4, out, "navrl demo", full_tables=False)
     _save_pictures(out, "navrl/RoughTerrain-v0", "zero", args.seed)
-    if ATTENTION_AGENT in shipped and args.test_set is None:
+    if ATTENTION_AGENT in shipped:
         from navrl.eval.attention import plot_attention, record_attention
 
         episode = record_attention(ATTENTION_AGENT, "rough-terrain-100", case=0)
