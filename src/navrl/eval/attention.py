@@ -264,7 +264,8 @@ def plot_attention(
     Top: the terrain heights around the path, with the trajectory, start, goal and the
     ``snapshots`` decisions (evenly spaced) numbered. Below, per snapshot: the elevation patch as
     the driver sees it (forward up; ``terrain`` colours) with the patch attention relative to
-    uniform (``weights * h * w``; 1 = uniform) overlaid in ``hot``, titled with the attention mass
+    uniform (``weights * h * w``; 1 = uniform) overlaid in ``hot`` where it exceeds uniform
+    (transparent elsewhere), titled with the attention mass
     on the steepest 20 % of the patch; and the state weights as bars. The figure title gives the
     mean of that mass over all decisions against uniform's 20 %. Returns the PNG's path.
     """
@@ -307,9 +308,10 @@ def plot_attention(
                 episode.patch[t], origin="lower", cmap="terrain", vmin=-clip, vmax=clip, extent=(0, size, 0, size)
             )
             cell_rows, cell_cols = _cell_of_pixel(relative.shape[-2:], episode.patch.shape[-2:])
-            level = relative[col][cell_rows[:, None], cell_cols[None, :]] / vmax  # each cell's value on its pixels
-            overlay = hot(level)
-            overlay[..., 3] = 0.75 * level  # opaque where attended: the terrain shows through elsewhere
+            pixels = relative[col][cell_rows[:, None], cell_cols[None, :]]  # each cell's value on its pixels
+            overlay = hot(pixels / vmax)
+            # transparent at or below uniform attention, opaque where attended most: the terrain shows through
+            overlay[..., 3] = 0.85 * np.clip((pixels - 1.0) / (vmax - 1.0), 0.0, 1.0)
             ax.imshow(overlay, origin="lower", extent=(0, size, 0, size))
             ax.set_title(f"{col + 1}: step {t}, steep {steep[t]:.0%}", fontsize=8)
             ax.set_xticks([])
