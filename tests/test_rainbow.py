@@ -166,7 +166,7 @@ def test_registered_and_trained_by_navrl_train_with_its_replay_buffer(tmp_path):
         "hyperparams": {"learning_starts": 256, "buffer_size": 4000, "batch_size": 32, "gradient_steps": 1},
     }
     config = resolve_config("navrl/RoughTerrain-v0", "rainbow", "zero", overrides)
-    assert config.hyperparams["n_step"] == 3 and config.hyperparams["v_max"] == 20.0
+    assert config.hyperparams["n_step"] == 3 and config.hyperparams["v_max"] == 80.0
     final = train(config, tmp_path / "run", progress=False)
     assert (tmp_path / "run" / "checkpoints" / "last_replay_buffer.pkl").stat().st_size > 0
     longer = TrainConfig(**{**config.__dict__, "timesteps": 3072})

@@ -65,8 +65,11 @@ dqn:
     gamma: 0.99
     policy_kwargs: {net_arch: [64, 64]}
 
-# Rainbow (navrl.agents.rainbow): the dqn entry's budget with C51 over [-20, 20], dueling,
-# double-Q, 3-step returns and prioritised replay. Untuned (issue 5 groundwork).
+# Rainbow (navrl.agents.rainbow): the dqn entry's budget with C51 over [-10, 80] (the rings pay
+# ~26 in all, the goal 50: a support of [-20, 20] clipped every goal), dueling, double-Q, 3-step
+# returns and prioritised replay. A probe on immediate sensing with 256 envs, one gradient step of
+# 512 per batch step and lr 1e-3 reached 71 % of rough-terrain-100 after 500k steps (35 s), then
+# drifted to ~60 % by 3 M; not tuned further (the seed's agent is rainbow-lstm below).
 rainbow:
   num_envs: 64
   torch_threads: 1
@@ -83,8 +86,8 @@ rainbow:
     exploration_final_eps: 0.02
     gamma: 0.99
     n_step: 3
-    v_min: -20.0
-    v_max: 20.0
+    v_min: -10.0
+    v_max: 80.0
     policy_kwargs: {net_arch: [64, 64]}
 
 recurrent-ppo:
