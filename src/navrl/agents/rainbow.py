@@ -154,8 +154,11 @@ class SumTree:
         return leaves
 
 
-class _PrioritizedNStepMixin:
-    """n-step returns and proportional prioritised sampling over SB3's (step, env) storage."""
+class _PrioritizedStorage:
+    """Proportional priorities over SB3's flat (step, env) replay slots, for the buffer mixins here.
+
+    ``prioritized=False`` keeps no tree: sampling is uniform and :meth:`update_priorities` a no-op.
+    """
 
     buffer_size: int
     n_envs: int
@@ -169,21 +172,36 @@ class _PrioritizedNStepMixin:
     dones: np.ndarray
     timeouts: np.ndarray
 
-    def _init_priorities(self, n_steps: int, gamma: float, prioritized: bool, alpha: float) -> None:
-        if n_steps < 1:
-            raise ValueError(f"n_steps must be >= 1; got {n_steps}")
-        if not 0.0 <= gamma <= 1.0:
-            raise ValueError(f"gamma must be in [0, 1]; got {gamma}")
+    def _init_priority_tree(self, prioritized: bool, alpha: float) -> None:
         if alpha < 0:
             raise ValueError(f"alpha must be >= 0; got {alpha}")
-        self.n_steps = n_steps
-        self.gamma = gamma
         self.prioritized = prioritized
         self.alpha = alpha
         self.beta = 0.4
         """Importance-sampling exponent; the algorithm anneals it to 1."""
         self.max_priority = 1.0
         self.tree = SumTree(self.buffer_size * self.n_envs) if prioritized else None
+
+    def update_priorities(self, tree_indices: np.ndarray, priorities: np.ndarray) -> None:
+        """Set the sampled slots' priorities to ``priorities`` (e.g. their losses), raised to alpha."""
+        if self.tree is None:
+            return
+        priorities = np.asarray(priorities, dtype=np.float64) + 1e-6
+        self.max_priority = max(self.max_priority, float(priorities.max()))
+        self.tree.set(tree_indices, priorities**self.alpha)
+
+
+class _PrioritizedNStepMixin(_PrioritizedStorage):
+    """n-step returns and proportional prioritised sampling over SB3's (step, env) storage."""
+
+    def _init_priorities(self, n_steps: int, gamma: float, prioritized: bool, alpha: float) -> None:
+        if n_steps < 1:
+            raise ValueError(f"n_steps must be >= 1; got {n_steps}")
+        if not 0.0 <= gamma <= 1.0:
+            raise ValueError(f"gamma must be in [0, 1]; got {gamma}")
+        self.n_steps = n_steps
+        self.gamma = gamma
+        self._init_priority_tree(prioritized, alpha)
         self.last_tree_indices: np.ndarray | None = None
         self.last_weights: th.Tensor | None = None
 
@@ -191,14 +209,6 @@ class _PrioritizedNStepMixin:
         if self.tree is not None:  # new transitions: the largest priority seen, so each is replayed soon
             slots = pos * self.n_envs + np.arange(self.n_envs)
             self.tree.set(slots, self.max_priority**self.alpha)
-
-    def update_priorities(self, tree_indices: np.ndarray, priorities: np.ndarray) -> None:
-        """Set the sampled transitions' priorities to ``priorities`` (e.g. their losses), raised to alpha."""
-        if self.tree is None:
-            return
-        priorities = np.asarray(priorities, dtype=np.float64) + 1e-6
-        self.max_priority = max(self.max_priority, float(priorities.max()))
-        self.tree.set(tree_indices, priorities**self.alpha)
 
     def _draw(self, batch_size: int) -> tuple[np.ndarray, np.ndarray, th.Tensor]:
         """(step rows, env columns, importance weights) of one batch."""
@@ -381,6 +391,7 @@ class RainbowNetwork(BasePolicy):
     """
 
     action_space: spaces.Discrete
+    support: th.Tensor
 
     def __init__(
         self,

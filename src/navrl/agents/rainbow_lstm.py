@@ -40,7 +40,13 @@ from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from stable_baselines3.common.vec_env import VecNormalize
 from torch import nn
 
-from navrl.agents.rainbow import Rainbow, RainbowNetwork, RainbowPolicy, SumTree, project_distribution
+from navrl.agents.rainbow import (
+    Rainbow,
+    RainbowNetwork,
+    RainbowPolicy,
+    _PrioritizedStorage,
+    project_distribution,
+)
 
 LSTMState = tuple[th.Tensor, th.Tensor]
 
@@ -203,25 +209,13 @@ class SequenceSamples(NamedTuple):
     """(time, batch) env columns of the steps."""
 
 
-class _SequenceMixin:
+class _SequenceMixin(_PrioritizedStorage):
     """Stored LSTM states and prioritised sampling of whole sequences over SB3's (step, env) storage.
 
     Slot ``row * n_envs + env`` of the sum-tree stands for the sequence that starts at ``row`` in
     column ``env``; it has mass only while that sequence is complete and older than the write
     position (the newest ``seq_len - 1`` rows have none).
     """
-
-    buffer_size: int
-    n_envs: int
-    pos: int
-    full: bool
-    device: th.device
-    observations: Any
-    next_observations: Any
-    actions: np.ndarray
-    rewards: np.ndarray
-    dones: np.ndarray
-    timeouts: np.ndarray
 
     def __init__(
         self,
@@ -239,24 +233,17 @@ class _SequenceMixin:
             raise ValueError(f"{type(self).__name__} does not support optimize_memory_usage=True")
         if seq_len < 1 or seq_len > self.buffer_size:
             raise ValueError(
-                f"sequence length (burn_in + sequence_length = {seq_len}) must be in [1, buffer rows "
+                f"sequence length ({seq_len} stored steps: burn_in + sequence_length + 1) must be in [1, buffer rows "
                 f"{self.buffer_size}]; raise buffer_size or shorten the sequences"
             )
-        if alpha < 0:
-            raise ValueError(f"alpha must be >= 0; got {alpha}")
         self.seq_len = seq_len
-        self.prioritized = prioritized
-        self.alpha = alpha
-        self.beta = 0.4
-        """Importance-sampling exponent; the algorithm anneals it to 1."""
-        self.max_priority = 1.0
+        self._init_priority_tree(prioritized, alpha)
         self.rows_written = 0
         shape = (self.buffer_size, self.n_envs, lstm_hidden_size)
         self.states_h = np.zeros(shape, dtype=np.float32)
         self.states_c = np.zeros(shape, dtype=np.float32)
         self.pending_state: tuple[np.ndarray, np.ndarray] | None = None
         """The LSTM state before the observation of the next ``add``; set by the algorithm."""
-        self.tree = SumTree(self.buffer_size * self.n_envs) if prioritized else None
 
     def add(self, *args: Any, **kwargs: Any) -> None:
         pos = self.pos
@@ -282,13 +269,6 @@ class _SequenceMixin:
         """Complete sequences per env column."""
         rows = self.buffer_size if self.full else self.pos
         return max(rows - self.seq_len + 1, 0)
-
-    def update_priorities(self, indices: np.ndarray, priorities: np.ndarray) -> None:
-        if self.tree is None:
-            return
-        priorities = np.asarray(priorities, dtype=np.float64) + 1e-6
-        self.max_priority = max(self.max_priority, float(priorities.max()))
-        self.tree.set(indices, priorities**self.alpha)
 
     def sample_sequences(self, batch_size: int, env: VecNormalize | None = None) -> SequenceSamples:
         if self.n_sequences < 1:
