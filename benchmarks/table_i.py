@@ -82,14 +82,14 @@ def main(argv: list[str] | None = None) -> Path:
     args = parser.parse_args(argv)
     test_set = load_test_set("rough-terrain-100")
     evaluations, rows = [], []
-    baseline_success: dict[str, float] = {}
+    baseline_pct = 0.0  # the success of the last baseline row: local-ahead reuses local-centered's
     for sensing, baseline, seed_baseline, agents in GROUPS:
         if baseline is not None:
             policy, own = make_planner(baseline)
             ev = evaluate(policy, test_set, sensing=own)
             evaluations.append(ev)
             row = seed000_table([ev])[0]
-            baseline_success["current"] = row["success_pct"]
+            baseline_pct = row["success_pct"]
             rows.append({**row, "spec": baseline, "kind": "baseline", "seed_pct": seed_baseline, "beats": ""})
         for agent, name, seed_pct in agents:
             policy, own = make_planner(f"agent:{agent}")
@@ -97,7 +97,7 @@ def main(argv: list[str] | None = None) -> Path:
             ev = evaluate(policy, test_set, sensing=own)
             evaluations.append(ev)
             row = seed000_table([ev])[0]
-            beats = "yes" if row["success_pct"] > baseline_success["current"] else "no"
+            beats = "yes" if row["success_pct"] > baseline_pct else "no"
             rows.append(
                 {
                     **row,

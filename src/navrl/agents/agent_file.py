@@ -124,7 +124,6 @@ def read_meta(path: str | Path) -> dict[str, Any]:
 
 def load_model(path: str | Path, env: Any = None) -> tuple[Any, dict[str, Any]]:
     """(model, metadata) of an agent file or checkpoint."""
-
     meta = read_meta(path)
     cls = get_algorithm(meta["algo"]).cls
     try:

@@ -194,6 +194,27 @@ class _PrioritizedStorage:
 class _PrioritizedNStepMixin(_PrioritizedStorage):
     """n-step returns and proportional prioritised sampling over SB3's (step, env) storage."""
 
+    def __init__(
+        self,
+        *args: Any,
+        n_steps: int = 3,
+        gamma: float = 0.99,
+        prioritized: bool = True,
+        alpha: float = 0.5,
+        **kwargs: Any,
+    ) -> None:
+        """SB3's buffer arguments, then the steps per return, the discount, prioritised sampling
+        on / off and the priority exponent."""
+        super().__init__(*args, **kwargs)
+        if getattr(self, "optimize_memory_usage", False):
+            raise ValueError(f"{type(self).__name__} does not support optimize_memory_usage=True")
+        self._init_priorities(n_steps, gamma, prioritized, alpha)
+
+    def add(self, *args: Any, **kwargs: Any) -> None:
+        pos = self.pos
+        super().add(*args, **kwargs)  # type: ignore[misc]
+        self._after_add(pos)
+
     def _init_priorities(self, n_steps: int, gamma: float, prioritized: bool, alpha: float) -> None:
         if n_steps < 1:
             raise ValueError(f"n_steps must be >= 1; got {n_steps}")
@@ -268,25 +289,6 @@ class PrioritizedNStepReplayBuffer(_PrioritizedNStepMixin, ReplayBuffer):
     batch are in ``last_weights`` and ``last_tree_indices`` (for :meth:`update_priorities`).
     """
 
-    def __init__(
-        self,
-        *args: Any,
-        n_steps: int = 3,
-        gamma: float = 0.99,
-        prioritized: bool = True,
-        alpha: float = 0.5,
-        **kwargs: Any,
-    ) -> None:
-        super().__init__(*args, **kwargs)
-        if self.optimize_memory_usage:
-            raise ValueError("PrioritizedNStepReplayBuffer does not support optimize_memory_usage=True")
-        self._init_priorities(n_steps, gamma, prioritized, alpha)
-
-    def add(self, *args: Any, **kwargs: Any) -> None:
-        pos = self.pos
-        super().add(*args, **kwargs)
-        self._after_add(pos)
-
     def sample(self, batch_size: int, env: VecNormalize | None = None) -> ReplayBufferSamples:
         rows, envs, _ = self._draw(batch_size)
         obs, next_obs, actions, returns, dones, discounts = self._nstep(rows, envs, env)
@@ -302,23 +304,6 @@ class PrioritizedNStepReplayBuffer(_PrioritizedNStepMixin, ReplayBuffer):
 
 class PrioritizedNStepDictReplayBuffer(_PrioritizedNStepMixin, DictReplayBuffer):
     """:class:`PrioritizedNStepReplayBuffer` for Dict observations (on SB3's ``DictReplayBuffer``)."""
-
-    def __init__(
-        self,
-        *args: Any,
-        n_steps: int = 3,
-        gamma: float = 0.99,
-        prioritized: bool = True,
-        alpha: float = 0.5,
-        **kwargs: Any,
-    ) -> None:
-        super().__init__(*args, **kwargs)
-        self._init_priorities(n_steps, gamma, prioritized, alpha)
-
-    def add(self, *args: Any, **kwargs: Any) -> None:
-        pos = self.pos
-        super().add(*args, **kwargs)
-        self._after_add(pos)
 
     def sample(self, batch_size: int, env: VecNormalize | None = None) -> DictReplayBufferSamples:  # type: ignore[override]
         rows, envs, _ = self._draw(batch_size)
