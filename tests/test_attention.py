@@ -83,6 +83,27 @@ def test_attention_false_keeps_the_old_parameters() -> None:
     }
 
 
+def test_new_attention_starts_as_the_network_without_it() -> None:
+    """The attention outputs start at zero: uniform softmax, and gates of ``scale / 2``."""
+    th.manual_seed(3)
+    plain = PatchStateExtractor(SPACE, **PATCHIFY)
+    th.manual_seed(3)
+    ex = PatchStateExtractor(SPACE, **PATCHIFY, attention=True, attention_gate_scale=2.0)
+    obs = _obs()
+    th.testing.assert_close(ex(obs), plain(obs))
+    th.testing.assert_close(ex.last_attention["patch"], th.full((5, 8, 8), 1 / 64))
+    th.testing.assert_close(ex.last_attention["state"], th.ones(5, 6))
+    box = gym.spaces.Box(-1.0, 1.0, (6,), np.float32)
+    x = th.rand(4, 6)
+    th.testing.assert_close(StateAttentionExtractor(box, gate_scale=2.0)(x), x)
+    th.testing.assert_close(StateAttentionExtractor(box)(x), x / 2)  # the seed's plain sigmoid halves at first
+    # trained gates reach (0, scale)
+    wide = StateAttentionExtractor(box, gate_scale=2.0)
+    wide.state_attention.net[2].bias.data.fill_(5.0)
+    wide(x)
+    assert ((wide.last_attention["state"] > 1.9) & (wide.last_attention["state"] < 2.0)).all()
+
+
 def test_state_attention_extractor() -> None:
     box = gym.spaces.Box(-1.0, 1.0, (6,), np.float32)
     x = th.rand(4, 6)
@@ -91,6 +112,7 @@ def test_state_attention_extractor() -> None:
     th.testing.assert_close(plain(x), FlattenExtractor(box)(x))
     assert list(plain.state_dict()) == [] and plain.last_attention == {}
     ex = StateAttentionExtractor(box, hidden=8)
+    ex.state_attention.net[2].weight.data.normal_()  # trained-like gates, not the initial 0.5
     out = ex(x)
     gates = ex.last_attention["state"]
     assert gates.shape == (4, 6) and ((gates > 0) & (gates < 1)).all()
@@ -106,6 +128,8 @@ def test_state_attention_extractor() -> None:
         (lambda: StateAttentionExtractor(gym.spaces.Box(0, 1, (3,)), attention="yes"), "attention"),
         (lambda: PatchStateExtractor(SPACE, attention=1), "attention"),
         (lambda: PatchStateExtractor(SPACE, attention=True, attention_hidden=-3), "attention_hidden"),
+        (lambda: PatchStateExtractor(SPACE, attention=True, attention_gate_scale=0), "attention_gate_scale"),
+        (lambda: StateAttentionExtractor(gym.spaces.Box(0, 1, (3,)), gate_scale=float("nan")), "gate_scale"),
     ],
 )
 def test_bad_arguments(make, match: str) -> None:

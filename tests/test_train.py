@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from navrl.agents.agent_file import AgentPolicy, read_meta
-from navrl.agents.train import TrainConfig, parse_overrides, resolve_config, train
+from navrl.agents.train import TrainConfig, _learning_rate, parse_overrides, resolve_config, train
 from navrl.eval.evaluate import evaluate
 from navrl.eval.test_sets import TestCase, TestSet
 
@@ -45,6 +45,14 @@ def test_presets_and_overrides():
     assert parse_overrides(["a.b.c=[1, 2]", "n=3"]) == {"a": {"b": {"c": [1, 2]}}, "n": 3}
     # YAML 1.1 reads 1e-3 (no dot) as a string; an override means the number
     assert parse_overrides(["lr=1e-3", "x=-2E+2", "name=e5"]) == {"lr": 0.001, "x": -200.0, "name": "e5"}
+    # a linear learning-rate schedule, and a clear error for a malformed one
+    schedule = _learning_rate(parse_overrides(["lr={start: 5.0e-4, end: 5.0e-5}"])["lr"])
+    assert schedule(1.0) == pytest.approx(5e-4) and schedule(0.0) == pytest.approx(5e-5)
+    assert _learning_rate(3e-4) == 3e-4
+    with pytest.raises(ValueError, match=r"needs keys start, end"):
+        _learning_rate({"start": 1e-3, "stop": 1e-4})
+    with pytest.raises(ValueError, match=r"learning_rate.end must be a number > 0; got '1e-4'"):
+        _learning_rate({"start": 1e-3, "end": "1e-4"})
     with pytest.raises(ValueError, match=r"an override must look like key=value"):
         parse_overrides(["gamma"])
     with pytest.raises(

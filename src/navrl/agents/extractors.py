@@ -58,12 +58,15 @@ class SpatialAttention(nn.Module):
 
     A 1 x 1 convolution (C -> 1) gives one logit per cell; the softmax over all ``h * w`` cells gives
     weights (B, h, w) that are >= 0 and sum to 1 per sample. :meth:`forward` returns the weights;
-    the caller multiplies them into the map.
+    the caller multiplies them into the map. The convolution starts at zero, so a new module
+    attends uniformly: it starts as the network without attention and learns where to look.
     """
 
     def __init__(self, channels: int) -> None:
         super().__init__()
         self.logits = nn.Conv2d(channels, 1, kernel_size=1)
+        nn.init.zeros_(self.logits.weight)
+        nn.init.zeros_(self.logits.bias)
 
     def forward(self, features: th.Tensor) -> th.Tensor:
         logits = self.logits(features).flatten(start_dim=1)  # (B, h * w)
@@ -71,24 +74,37 @@ class SpatialAttention(nn.Module):
 
 
 class StateAttention(nn.Module):
-    """Per-entry gates of a vector, ``sigmoid(FC(tanh(FC(x))))`` (seed 000, non-spatial attention).
+    """Per-entry gates of a vector, ``scale * sigmoid(FC(tanh(FC(x))))`` (seed 000, non-spatial attention).
 
-    ``forward(x)`` returns weights of ``x``'s shape (B, d) in (0, 1); the caller multiplies them in.
+    ``forward(x)`` returns weights of ``x``'s shape (B, d) in (0, ``scale``); the caller multiplies
+    them in. The last FC starts at zero, so a new module gates every entry by ``scale / 2``:
+    ``scale=1`` is the seed's plain sigmoid (every input halved at the start); ``scale=2`` starts as
+    the identity, as :class:`SpatialAttention` does, so attention begins as the network without it.
     """
 
-    def __init__(self, dim: int, hidden: int = 32) -> None:
+    def __init__(self, dim: int, hidden: int = 32, scale: float = 1.0) -> None:
         super().__init__()
+        self.scale = float(scale)
         self.net = nn.Sequential(nn.Linear(dim, hidden), nn.Tanh(), nn.Linear(hidden, dim), nn.Sigmoid())
+        nn.init.zeros_(self.net[2].weight)
+        nn.init.zeros_(self.net[2].bias)
 
     def forward(self, state: th.Tensor) -> th.Tensor:
-        return self.net(state)
+        gates = self.net(state)
+        return gates * self.scale if self.scale != 1.0 else gates
 
 
-def _check_attention_args(name: str, attention: object, hidden: object, hidden_arg: str) -> None:
+def _check_attention_args(
+    name: str, attention: object, hidden: object, hidden_arg: str, gate_scale: object, gate_arg: str
+) -> None:
     if not isinstance(attention, bool):
         raise ValueError(f"{name}.attention must be True or False; got {attention!r}")
     if not isinstance(hidden, int) or isinstance(hidden, bool) or hidden < 1:
         raise ValueError(f"{name}.{hidden_arg} must be a positive int; got {hidden!r}")
+    if not isinstance(gate_scale, (int, float)) or isinstance(gate_scale, bool) or not (
+        math.isfinite(gate_scale) and gate_scale > 0
+    ):
+        raise ValueError(f"{name}.{gate_arg} must be a finite number > 0; got {gate_scale!r}")
 
 
 class PatchStateExtractor(BaseFeaturesExtractor):
@@ -112,8 +128,8 @@ class PatchStateExtractor(BaseFeaturesExtractor):
     raw heights could only attend by height): softmax weights (B, h, w) summing to 1 over the
     ``h * w`` cells, and the map is multiplied element-wise by ``weights * (h * w)``, so uniform
     attention (every weight ``1 / (h * w)``) leaves it unchanged. ``state_attention``
-    (:class:`StateAttention`, ``attention_hidden`` units) multiplies the concatenated state vector
-    by its sigmoid weights before ``state_net``.
+    (:class:`StateAttention`, ``attention_hidden`` units, gates in (0, ``attention_gate_scale``))
+    multiplies the concatenated state vector by its sigmoid weights before ``state_net``.
 
     ``last_attention``: the weights of the latest :meth:`forward` (detached, on the CPU) —
     ``"patch"`` (B, h, w) softmax weights and ``"state"`` (B, d) sigmoid weights, the latter only
@@ -131,6 +147,7 @@ class PatchStateExtractor(BaseFeaturesExtractor):
         layout: str = "fine",
         attention: bool = False,
         attention_hidden: int = 32,
+        attention_gate_scale: float = 1.0,
     ) -> None:
         name = type(self).__name__
         if not isinstance(observation_space, gym.spaces.Dict):
@@ -170,7 +187,9 @@ class PatchStateExtractor(BaseFeaturesExtractor):
             )
         if not (math.isfinite(patch_scale) and patch_scale > 0):
             raise ValueError(f"{name}.patch_scale must be a finite number > 0; got {patch_scale!r}")
-        _check_attention_args(name, attention, attention_hidden, "attention_hidden")
+        _check_attention_args(
+            name, attention, attention_hidden, "attention_hidden", attention_gate_scale, "attention_gate_scale"
+        )
 
         state_keys = [k for k in observation_space.spaces if k != patch_key]
         state_dim = sum(get_flattened_obs_dim(observation_space.spaces[k]) for k in state_keys)
@@ -191,7 +210,7 @@ class PatchStateExtractor(BaseFeaturesExtractor):
         self.last_attention: dict[str, th.Tensor] = {}
         if attention:  # created last: the layers above draw the same initial weights as without attention
             self.patch_attention = SpatialAttention(channels[-1])
-            self.state_attention = StateAttention(state_dim, attention_hidden) if state_keys else None
+            self.state_attention = StateAttention(state_dim, attention_hidden, attention_gate_scale) if state_keys else None
 
     def forward(self, observations: TensorDict) -> th.Tensor:
         if not self.attention:
@@ -220,7 +239,8 @@ class StateAttentionExtractor(BaseFeaturesExtractor):
 
     For the ``Box`` observations of ``zero`` (3 entries) and ``immediate`` (6) sensing: the input
     is flattened and, with ``attention=True`` (default), multiplied element-wise by
-    ``sigmoid(FC(tanh(FC(x))))`` (:class:`StateAttention`, ``hidden`` units). ``features_dim`` is the
+    ``gate_scale * sigmoid(FC(tanh(FC(x))))`` (:class:`StateAttention`, ``hidden`` units; ``gate_scale=2``
+    starts as the identity). ``features_dim`` is the
     flattened size; the policy's ``net_arch`` adds depth after it, so with ``attention=False`` this
     is exactly SB3's ``FlattenExtractor``.
 
@@ -228,20 +248,22 @@ class StateAttentionExtractor(BaseFeaturesExtractor):
     (detached, on the CPU); empty when ``attention=False``.
     """
 
-    def __init__(self, observation_space: gym.Space, attention: bool = True, hidden: int = 32) -> None:
+    def __init__(
+        self, observation_space: gym.Space, attention: bool = True, hidden: int = 32, gate_scale: float = 1.0
+    ) -> None:
         name = type(self).__name__
         if not isinstance(observation_space, gym.spaces.Box):
             raise ValueError(
                 f"{name} needs a Box observation space; got {type(observation_space).__name__} "
                 f"(use PatchStateExtractor for the Dict observations of local sensing)"
             )
-        _check_attention_args(name, attention, hidden, "hidden")
+        _check_attention_args(name, attention, hidden, "hidden", gate_scale, "gate_scale")
         dim = get_flattened_obs_dim(observation_space)
         super().__init__(observation_space, features_dim=dim)
         self.flatten = nn.Flatten()
         self.attention = attention
         self.last_attention: dict[str, th.Tensor] = {}
-        self.state_attention = StateAttention(dim, hidden) if attention else None
+        self.state_attention = StateAttention(dim, hidden, gate_scale) if attention else None
 
     def forward(self, observations: th.Tensor) -> th.Tensor:
         state = self.flatten(observations)

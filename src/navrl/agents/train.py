@@ -197,6 +197,27 @@ def make_env(config: TrainConfig, seed: int) -> Any:
     return venv
 
 
+def _learning_rate(value: Any) -> Any:
+    """A number, or ``{start, end[, end_fraction]}``: linear from ``start`` to ``end`` over the first
+    ``end_fraction`` (default 1) of ``timesteps``, then constant (SB3's ``LinearSchedule``)."""
+    if not isinstance(value, dict):
+        return value
+    from stable_baselines3.common.utils import LinearSchedule
+
+    unknown = set(value) - {"start", "end", "end_fraction"}
+    if unknown or not {"start", "end"} <= set(value):
+        raise ValueError(
+            f"hyperparams.learning_rate as a schedule needs keys start, end (and optionally end_fraction); got {value!r}"
+        )
+    start, end, fraction = value["start"], value["end"], value.get("end_fraction", 1.0)
+    for key, number in (("start", start), ("end", end), ("end_fraction", fraction)):
+        if not isinstance(number, (int, float)) or isinstance(number, bool) or not number > 0:
+            raise ValueError(f"hyperparams.learning_rate.{key} must be a number > 0; got {number!r}")
+    if fraction > 1:
+        raise ValueError(f"hyperparams.learning_rate.end_fraction must be in (0, 1]; got {fraction!r}")
+    return LinearSchedule(float(start), float(end), float(fraction))
+
+
 def build_model(config: TrainConfig, venv: Any) -> Any:
     from gymnasium import spaces
 
@@ -208,6 +229,8 @@ def build_model(config: TrainConfig, venv: Any) -> Any:
         policy = "MultiInputPolicy" if is_dict else "MlpPolicy"
     hyper = dict(config.hyperparams)
     hyper["policy_kwargs"] = _policy_kwargs(hyper.get("policy_kwargs", {}))
+    if "learning_rate" in hyper:
+        hyper["learning_rate"] = _learning_rate(hyper["learning_rate"])
     if is_dict and config.algo in ("ppo", "a2c") and "rollout_buffer_class" not in hyper:
         from navrl.agents.buffers import ReusedDictRolloutBuffer
 

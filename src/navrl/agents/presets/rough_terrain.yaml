@@ -133,14 +133,16 @@ rainbow-lstm:
   sensing:
     # seed 000's self-attention modules on every input (navrl.agents.extractors): sigmoid gates
     # on the state vector; for the elevation patch a softmax over the cells of the patch
-    # embedding (and the gates on the state). `--set hyperparams.policy_kwargs.features_extractor_kwargs.attention=false`
+    # embedding (and the gates on the state). Gate scale 2 with the last layers at zero: attention
+    # starts as the identity (the network without it) instead of halving every state input; with
+    # the seed's plain sigmoid (scale 1) the immediate agent reached 77 % against 85 % without. `--set hyperparams.policy_kwargs.features_extractor_kwargs.attention=false`
     # trains the same network without them.
     zero: &state_attention
       hyperparams:
         policy_kwargs:
           net_arch: [64, 64]
           features_extractor_class: StateAttentionExtractor
-          features_extractor_kwargs: {attention: true}
+          features_extractor_kwargs: {attention: true, gate_scale: 2.0}
     immediate: *state_attention
     # The patch makes each gradient step ~4x dearer (the learner sets the pace): one gradient step
     # per two batch steps (replay ratio 1) and a 300k buffer (each step stores two 4 KB patches).
@@ -151,5 +153,5 @@ rainbow-lstm:
         policy_kwargs:
           net_arch: [64, 64]
           features_extractor_class: PatchStateExtractor
-          features_extractor_kwargs: {layout: patchify, channels: [4], attention: true}
+          features_extractor_kwargs: {layout: patchify, channels: [4], attention: true, attention_gate_scale: 2.0}
     local-ahead: *patch_attention
