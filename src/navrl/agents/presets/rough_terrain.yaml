@@ -146,8 +146,11 @@ rainbow-lstm:
     immediate: *state_attention
     # The patch makes each gradient step ~4x dearer (the learner sets the pace): one gradient step
     # per two batch steps (replay ratio 1) and a 300k buffer (each step stores two 4 KB patches).
+    # The learning rate falls linearly to a tenth over `timesteps` (6 M: the end of a 27-minute
+    # run here): at a constant 5e-4 the periodic evaluations swung between 88 and 95 %.
     local-centered: &patch_attention
       hyperparams:
+        learning_rate: {start: 5.0e-4, end: 5.0e-5}
         train_freq: 2
         buffer_size: 300000
         policy_kwargs:
