@@ -266,7 +266,8 @@ def plot_attention(
     the driver sees it (forward up; ``terrain`` colours) with the patch attention relative to
     uniform (``weights * h * w``; 1 = uniform) overlaid in ``hot`` where it exceeds uniform
     (transparent elsewhere), titled with the attention mass
-    on the steepest 20 % of the patch; and the state weights as bars. The figure title gives the
+    on the steepest 20 % of the patch; and the state weights as bars (a dashed line at 1, the
+    unchanged input, when a gate exceeds it). The figure title gives the
     mean of that mass over all decisions against uniform's 20 %. Returns the PNG's path.
     """
     import matplotlib
@@ -320,10 +321,13 @@ def plot_attention(
         fig.colorbar(scale, ax=fig.axes[-1], label="attention / uniform", shrink=0.8)
     if has_state:
         assert episode.state_attention is not None
+        top = max(1.0, 1.05 * float(episode.state_attention.max()))  # gates reach 2 with gate scale 2
         for col, t in enumerate(picks):
             ax = fig.add_subplot(grid[rows - 1, col])
             ax.bar(range(len(episode.state_labels)), episode.state_attention[t], color="tab:orange")
-            ax.set_ylim(0.0, 1.0)
+            ax.set_ylim(0.0, top)
+            if top > 1.0:
+                ax.axhline(1.0, color="grey", lw=0.8, ls="--")  # weight 1: the input passes unchanged
             ax.set_xticks(range(len(episode.state_labels)), episode.state_labels, rotation=60, fontsize=7)
             ax.tick_params(axis="y", labelsize=7)
             ax.set_title(f"{col + 1}: state weights", fontsize=8)
