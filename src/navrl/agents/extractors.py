@@ -90,8 +90,7 @@ class StateAttention(nn.Module):
         nn.init.zeros_(self.net[2].bias)
 
     def forward(self, state: th.Tensor) -> th.Tensor:
-        gates = self.net(state)
-        return gates * self.scale if self.scale != 1.0 else gates
+        return self.scale * self.net(state)
 
 
 def _check_attention_args(

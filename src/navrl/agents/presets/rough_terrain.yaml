@@ -135,8 +135,9 @@ rainbow-lstm:
     # on the state vector; for the elevation patch a softmax over the cells of the patch
     # embedding (and the gates on the state). Gate scale 2 with the last layers at zero: attention
     # starts as the identity (the network without it) instead of halving every state input; with
-    # the seed's plain sigmoid (scale 1) the immediate agent reached 77 % against 85 % without. `--set hyperparams.policy_kwargs.features_extractor_kwargs.attention=false`
-    # trains the same network without them.
+    # the seed's plain sigmoid (scale 1) the immediate agent reached 77 % against 85 % without.
+    # `--set hyperparams.policy_kwargs.features_extractor_kwargs.attention=false` trains the same
+    # network without them.
     zero: &state_attention
       hyperparams:
         policy_kwargs:
