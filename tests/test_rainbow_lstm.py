@@ -12,6 +12,7 @@ from stable_baselines3.common.env_util import make_vec_env
 
 from navrl.agents.agent_file import AgentPolicy, read_meta
 from navrl.agents.algorithms import get_algorithm
+from navrl.agents.rainbow import PrioritizedNStepReplayBuffer
 from navrl.agents.rainbow_lstm import RainbowLSTM, SequenceReplayBuffer, SequenceSamples
 from navrl.agents.train import TrainConfig, resolve_config, train
 from navrl.envs.pomdp import KeepObservationEntries, cartpole_without_velocities
@@ -267,3 +268,12 @@ def test_dict_observations_train_with_the_attention_patch_extractor():
     actions, state = model.predict(venv.reset(), deterministic=True)
     assert actions.shape == (8,) and state[0].shape == (8, 16)
     assert model.q_net.features_extractor.last_attention["patch"].shape == (8, 8, 8)
+
+
+def test_buffers_refuse_optimize_memory_usage() -> None:
+    space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+    common = {"n_envs": 1, "optimize_memory_usage": True, "handle_timeout_termination": False}
+    with pytest.raises(ValueError, match="SequenceReplayBuffer does not support optimize_memory_usage=True"):
+        SequenceReplayBuffer(16, space, gym.spaces.Discrete(2), seq_len=4, **common)
+    with pytest.raises(ValueError, match="PrioritizedNStepReplayBuffer does not support optimize_memory_usage=True"):
+        PrioritizedNStepReplayBuffer(16, space, gym.spaces.Discrete(2), **common)

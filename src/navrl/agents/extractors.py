@@ -65,8 +65,8 @@ class SpatialAttention(nn.Module):
     def __init__(self, channels: int) -> None:
         super().__init__()
         self.logits = nn.Conv2d(channels, 1, kernel_size=1)
-        nn.init.zeros_(self.logits.weight)
-        nn.init.zeros_(self.logits.bias)
+        for parameter in self.logits.parameters():
+            nn.init.zeros_(parameter)
 
     def forward(self, features: th.Tensor) -> th.Tensor:
         logits = self.logits(features).flatten(start_dim=1)  # (B, h * w)
@@ -85,9 +85,10 @@ class StateAttention(nn.Module):
     def __init__(self, dim: int, hidden: int = 32, scale: float = 1.0) -> None:
         super().__init__()
         self.scale = float(scale)
-        self.net = nn.Sequential(nn.Linear(dim, hidden), nn.Tanh(), nn.Linear(hidden, dim), nn.Sigmoid())
-        nn.init.zeros_(self.net[2].weight)
-        nn.init.zeros_(self.net[2].bias)
+        first, last = nn.Linear(dim, hidden), nn.Linear(hidden, dim)  # drawn in this order, as before
+        for parameter in last.parameters():
+            nn.init.zeros_(parameter)
+        self.net = nn.Sequential(first, nn.Tanh(), last, nn.Sigmoid())
 
     def forward(self, state: th.Tensor) -> th.Tensor:
         return self.scale * self.net(state)
@@ -100,8 +101,10 @@ def _check_attention_args(
         raise ValueError(f"{name}.attention must be True or False; got {attention!r}")
     if not isinstance(hidden, int) or isinstance(hidden, bool) or hidden < 1:
         raise ValueError(f"{name}.{hidden_arg} must be a positive int; got {hidden!r}")
-    if not isinstance(gate_scale, (int, float)) or isinstance(gate_scale, bool) or not (
-        math.isfinite(gate_scale) and gate_scale > 0
+    if (
+        not isinstance(gate_scale, (int, float))
+        or isinstance(gate_scale, bool)
+        or not (math.isfinite(gate_scale) and gate_scale > 0)
     ):
         raise ValueError(f"{name}.{gate_arg} must be a finite number > 0; got {gate_scale!r}")
 
@@ -209,7 +212,9 @@ class PatchStateExtractor(BaseFeaturesExtractor):
         self.last_attention: dict[str, th.Tensor] = {}
         if attention:  # created last: the layers above draw the same initial weights as without attention
             self.patch_attention = SpatialAttention(channels[-1])
-            self.state_attention = StateAttention(state_dim, attention_hidden, attention_gate_scale) if state_keys else None
+            self.state_attention = (
+                StateAttention(state_dim, attention_hidden, attention_gate_scale) if state_keys else None
+            )
 
     def forward(self, observations: TensorDict) -> th.Tensor:
         if not self.attention:

@@ -173,6 +173,8 @@ class _PrioritizedStorage:
     timeouts: np.ndarray
 
     def _init_priority_tree(self, prioritized: bool, alpha: float) -> None:
+        if getattr(self, "optimize_memory_usage", False):  # both mixins read next observations from their own slots
+            raise ValueError(f"{type(self).__name__} does not support optimize_memory_usage=True")
         if alpha < 0:
             raise ValueError(f"alpha must be >= 0; got {alpha}")
         self.prioritized = prioritized
@@ -206,8 +208,6 @@ class _PrioritizedNStepMixin(_PrioritizedStorage):
         """SB3's buffer arguments, then the steps per return, the discount, prioritised sampling
         on / off and the priority exponent."""
         super().__init__(*args, **kwargs)
-        if getattr(self, "optimize_memory_usage", False):
-            raise ValueError(f"{type(self).__name__} does not support optimize_memory_usage=True")
         self._init_priorities(n_steps, gamma, prioritized, alpha)
 
     def add(self, *args: Any, **kwargs: Any) -> None:

@@ -229,8 +229,6 @@ class _SequenceMixin(_PrioritizedStorage):
         """SB3's buffer arguments, then the sequence length (stored rows per sample), the LSTM width,
         prioritised sampling on / off and the priority exponent."""
         super().__init__(*args, **kwargs)
-        if getattr(self, "optimize_memory_usage", False):
-            raise ValueError(f"{type(self).__name__} does not support optimize_memory_usage=True")
         if seq_len < 1 or seq_len > self.buffer_size:
             raise ValueError(
                 f"sequence length ({seq_len} stored steps: burn_in + sequence_length + 1) must be in [1, buffer rows "

@@ -207,7 +207,8 @@ def _learning_rate(value: Any) -> Any:
     unknown = set(value) - {"start", "end", "end_fraction"}
     if unknown or not {"start", "end"} <= set(value):
         raise ValueError(
-            f"hyperparams.learning_rate as a schedule needs keys start, end (and optionally end_fraction); got {value!r}"
+            "hyperparams.learning_rate as a schedule needs keys start, end (and optionally end_fraction); "
+            f"got {value!r}"
         )
     start, end, fraction = value["start"], value["end"], value.get("end_fraction", 1.0)
     for key, number in (("start", start), ("end", end), ("end_fraction", fraction)):
