@@ -208,14 +208,6 @@ class _PrioritizedNStepMixin(_PrioritizedStorage):
         """SB3's buffer arguments, then the steps per return, the discount, prioritised sampling
         on / off and the priority exponent."""
         super().__init__(*args, **kwargs)
-        self._init_priorities(n_steps, gamma, prioritized, alpha)
-
-    def add(self, *args: Any, **kwargs: Any) -> None:
-        pos = self.pos
-        super().add(*args, **kwargs)  # type: ignore[misc]
-        self._after_add(pos)
-
-    def _init_priorities(self, n_steps: int, gamma: float, prioritized: bool, alpha: float) -> None:
         if n_steps < 1:
             raise ValueError(f"n_steps must be >= 1; got {n_steps}")
         if not 0.0 <= gamma <= 1.0:
@@ -225,6 +217,11 @@ class _PrioritizedNStepMixin(_PrioritizedStorage):
         self._init_priority_tree(prioritized, alpha)
         self.last_tree_indices: np.ndarray | None = None
         self.last_weights: th.Tensor | None = None
+
+    def add(self, *args: Any, **kwargs: Any) -> None:
+        pos = self.pos
+        super().add(*args, **kwargs)  # type: ignore[misc]
+        self._after_add(pos)
 
     def _after_add(self, pos: int) -> None:
         if self.tree is not None:  # new transitions: the largest priority seen, so each is replayed soon
