@@ -106,11 +106,14 @@ recurrent-ppo:
 # Rainbow-LSTM (navrl.agents.rainbow_lstm), seed 000's agent: encoder -> LSTM 64 -> FC 64 -> dueling
 # C51 heads; sequences of 8 burn-in + 16 learnt steps, 32 sequences (512 learnt steps) per gradient
 # step, one gradient step per batch step of 256 rows (replay ratio 2). Values: C51 over [-10, 80]
-# (the rings pay ~26 in all, the goal 50).
+# (the rings pay ~26 in all, the goal 50). A checkpoint pickles the whole replay buffer (2.6 GB
+# with the patch, ~9 s to write; 0.6 GB without): every 1 M steps, not every 100k, which had
+# halved the local runs' pace (3.5k -> 8k steps/s each, two runs on the two cores).
 rainbow-lstm:
   num_envs: 256
   torch_threads: 1
   eval_every: 250000
+  checkpoint_every: 1000000
   env: {pool: {size: 8, refresh_every_steps: 20000}}
   hyperparams:
     learning_rate: 5.0e-4
@@ -147,7 +150,7 @@ rainbow-lstm:
     immediate: *state_attention
     # The patch makes each gradient step ~4x dearer (the learner sets the pace): one gradient step
     # per two batch steps (replay ratio 1) and a 300k buffer (each step stores two 4 KB patches).
-    # The learning rate falls linearly to a tenth over `timesteps` (6 M: the end of a 27-minute
+    # The learning rate falls linearly to a tenth over `timesteps` (12 M: the end of a 27-minute
     # run here): at a constant 5e-4 the periodic evaluations swung between 88 and 95 %.
     local-centered: &patch_attention
       hyperparams:
