@@ -2,14 +2,15 @@
 
 Table I (``benchmarks/table_i.py``) evaluates one shipped agent per row, trained on seed 0. This
 script reads finished ``navrl train`` run folders (their ``config.yaml`` and ``progress.csv``;
-``runs/`` is not committed) and writes ``--out`` (default ``results/table-i/seeds``): per run the
+``runs/`` is not committed) or exported agents (``agent:NAME``: the training record that
+``navrl export`` stores) and writes ``--out`` (default ``results/table-i/seeds``): per run the
 best ``eval/success_rate`` on the test set (what ``navrl export`` ships), the step it came at,
-the steps reached and the wall time, and per sensing input and attention setting the mean and
-range over seeds. Each row names the ``navrl train`` command that regenerates its run; the
+the steps reached (run folders only) and the wall time, and per sensing input and attention
+setting the mean and range over seeds. Each row names the ``navrl train`` command that regenerates its run; the
 evaluations are seeded, the training is not bit-for-bit (``torch`` on a shared CPU), so the runs
 reproduce in distribution, not digit for digit.
 
-    .venv/bin/python benchmarks/table_i_seeds.py RUN [RUN ...] [--out results/table-i/seeds]
+    .venv/bin/python benchmarks/table_i_seeds.py RUN|agent:NAME [...] [--out results/table-i/seeds]
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from typing import Any
 
 import yaml
 
+from navrl.agents.agent_file import read_meta, resolve_agent
 from navrl.core.io import atomic_write_json, atomic_write_text
 
 ATTENTION_OFF = "hyperparams.policy_kwargs.features_extractor_kwargs.attention=false"
@@ -48,6 +50,28 @@ def _attention(config: dict[str, Any]) -> bool:
     return bool(kwargs.get("attention", False))
 
 
+def _record(
+    name: str, config: dict[str, Any], best: float, best_step: int, steps: int | None, wall_s: float
+) -> dict[str, Any]:
+    attention = _attention(config)
+    command = (
+        f"navrl train --algo {config['algo']} --sensing {config['sensing']} --seed {config['seed']} "
+        f"--timesteps {config['timesteps']} --set max_minutes={config['max_minutes']:g} "
+        f"--set eval_every={config['eval_every']}" + ("" if attention else f" --set {ATTENTION_OFF}")
+    )
+    return {
+        "run": name,
+        "sensing": config["sensing"],
+        "attention": attention,
+        "seed": int(config["seed"]),
+        "best_success_pct": round(100 * best),
+        "best_at_steps": best_step,
+        "steps": steps,
+        "wall_min": round(wall_s / 60, 1),
+        "command": command,
+    }
+
+
 def read_run(folder: Path) -> dict[str, Any]:
     """One run folder -> its config's identity, best periodic evaluation and pace."""
     config_file, progress_file = folder / "config.yaml", folder / "progress.csv"
@@ -66,24 +90,23 @@ def read_run(folder: Path) -> dict[str, Any]:
         raise SystemExit(f"{folder}: progress.csv has no eval/success_rate (was eval_every set?)")
     best_step, best = max(evals, key=lambda e: (e[1], -e[0]))  # the first best, as the run keeps it
     wall = max(float(r["time/elapsed_s"]) for r in rows if r.get("time/elapsed_s"))
-    attention = _attention(config)
-    command = (
-        f"navrl train --algo {config['algo']} --sensing {config['sensing']} --seed {config['seed']} "
-        f"--timesteps {config['timesteps']} --set max_minutes={config['max_minutes']:g} "
-        f"--set eval_every={config['eval_every']}" + ("" if attention else f" --set {ATTENTION_OFF}")
-    )
-    return {
-        "run": folder.name,
-        "sensing": config["sensing"],
-        "attention": attention,
-        "seed": int(config["seed"]),
-        "best_success_pct": round(100 * best),
-        "best_at_steps": best_step,
-        "steps": max(int(float(r["time/total_timesteps"])) for r in rows if r.get("time/total_timesteps")),
-        "wall_min": round(wall / 60, 1),
-        "evaluations": len(evals),
-        "command": command,
-    }
+    steps = max(int(float(r["time/total_timesteps"])) for r in rows if r.get("time/total_timesteps"))
+    return _record(folder.name, config, best, best_step, steps, wall)
+
+
+def read_agent(spec: str) -> dict[str, Any]:
+    """``agent:NAME`` -> the same record from the training record an exported agent carries."""
+    path = resolve_agent(spec.removeprefix("agent:"))
+    training = read_meta(path).get("training") or {}
+    missing = [key for key in ("config", "best_eval_success", "steps", "wall_s") if training.get(key) is None]
+    if missing:
+        raise SystemExit(f"{spec}: its training record lacks {', '.join(missing)} (not exported from a run?)")
+    name = spec.removeprefix("agent:")
+    return _record(name, training["config"], training["best_eval_success"], training["steps"], None, training["wall_s"])
+
+
+def read(source: str) -> dict[str, Any]:
+    return read_agent(source) if source.startswith("agent:") else read_run(Path(source))
 
 
 def summarise(runs: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -115,6 +138,10 @@ def _baseline(group: dict[str, Any]) -> str:
     return "—" if pct is None else f"{group['baseline']} {pct:g}"
 
 
+def _millions(steps: int | None) -> str:
+    return "—" if steps is None else f"{steps / 1e6:.1f} M"
+
+
 def markdown(runs: list[dict[str, Any]], summary: list[dict[str, Any]], command: str) -> str:
     lines = [
         "Run-to-run spread of the Rainbow-LSTM rows of Table I: the best periodic evaluation on",
@@ -122,7 +149,8 @@ def markdown(runs: list[dict[str, Any]], summary: list[dict[str, Any]], command:
         "",
         f"    {command}",
         "",
-        "after training each run with the command in its row (`--out runs/r3/RUN`).",
+        "after training each run with the command in its row (`--out runs/r3/RUN`); `agent:NAME` rows are",
+        "shipped agents, read from the training record `navrl export` stored (steps reached: not recorded).",
         "",
         "| Sensing | Attention | Seeds | Best success per seed (%) | Mean | Range | Matching baseline (%) |",
         "|---|---|---|---|---|---|---|",
@@ -137,7 +165,7 @@ def markdown(runs: list[dict[str, Any]], summary: list[dict[str, Any]], command:
     lines += ["", "| Run | Best (%) | At step | Steps | Wall (min) | Command |", "|---|---|---|---|---|---|"]
     for r in runs:
         lines.append(
-            f"| {r['run']} | {r['best_success_pct']} | {r['best_at_steps'] / 1e6:.1f} M | {r['steps'] / 1e6:.1f} M | "
+            f"| {r['run']} | {r['best_success_pct']} | {r['best_at_steps'] / 1e6:.1f} M | {_millions(r['steps'])} | "
             f"{r['wall_min']} | `{r['command']}` |"
         )
     return "\n".join(lines) + "\n"
@@ -145,14 +173,12 @@ def markdown(runs: list[dict[str, Any]], summary: list[dict[str, Any]], command:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("runs", nargs="+", type=Path, help="run folders of navrl train")
+    parser.add_argument("runs", nargs="+", help="run folders of navrl train, or agent:NAME for an exported agent")
     parser.add_argument("--out", type=Path, default=Path("results/table-i/seeds"))
     args = parser.parse_args()
-    runs = sorted(
-        (read_run(folder) for folder in args.runs), key=lambda r: (r["sensing"], not r["attention"], r["seed"])
-    )
+    runs = sorted((read(source) for source in args.runs), key=lambda r: (r["sensing"], not r["attention"], r["seed"]))
     summary = summarise(runs)
-    command = "python benchmarks/table_i_seeds.py " + " ".join(str(folder) for folder in args.runs)
+    command = "python benchmarks/table_i_seeds.py " + " ".join(args.runs)
     args.out.mkdir(parents=True, exist_ok=True)
     atomic_write_json(args.out / "seeds.json", {"command": command, "summary": summary, "runs": runs})
     atomic_write_text(args.out / "seeds.md", markdown(runs, summary, command))

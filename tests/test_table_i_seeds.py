@@ -38,7 +38,7 @@ def test_the_first_best_evaluation_is_kept_and_seeds_are_summarised(tmp_path):
     a = seeds.read_run(
         _run(tmp_path / "a", 0, True, [(500_000, 0.9), (700_000, None), (1_000_000, 0.97), (1_500_000, 0.97)])
     )
-    assert (a["best_success_pct"], a["best_at_steps"], a["steps"], a["evaluations"]) == (97, 1_000_000, 1_500_000, 3)
+    assert (a["best_success_pct"], a["best_at_steps"], a["steps"]) == (97, 1_000_000, 1_500_000)
     assert a["command"].endswith("--seed 0 --timesteps 12000000 --set max_minutes=27 --set eval_every=500000")
     b = seeds.read_run(_run(tmp_path / "b", 1, True, [(500_000, 0.93)]))
     plain = seeds.read_run(_run(tmp_path / "c", 0, False, [(500_000, 0.95)]))
@@ -60,3 +60,10 @@ def test_an_unfinished_run_or_one_without_evaluations_is_refused_by_name(tmp_pat
     (folder / "final_model.zip").write_bytes(b"")
     with pytest.raises(SystemExit, match="no eval/success_rate"):
         seeds.read_run(folder)
+
+
+def test_a_shipped_agent_is_read_from_its_training_record():
+    run = seeds.read("agent:rainbow-lstm-local-ahead-no-attention")
+    assert (run["sensing"], run["attention"], run["seed"], run["steps"]) == ("local-ahead", False, 0, None)
+    assert run["best_success_pct"] == 98 and run["best_at_steps"] > 0 and 0 < run["wall_min"] <= 30
+    assert run["command"].endswith(seeds.ATTENTION_OFF)
