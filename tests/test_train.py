@@ -123,7 +123,9 @@ def test_sigkill_then_resume_loses_at_most_the_steps_since_the_last_checkpoint(t
     logged = [int(r["time/total_timesteps"]) for r in _rows(run)]
     assert saved >= 4096 and max(logged) < 30000  # killed mid-run
     lost = max(logged) - saved
-    assert 0 <= lost <= 2048 + 32 * 32  # at most one checkpoint interval (plus the rollout in flight)
+    # The checkpoint is written inside a rollout (at its step), the rollout's CSV row after it: a kill in between
+    # leaves the log one rollout behind the checkpoint. Otherwise at most one interval plus the rollout in flight.
+    assert -32 * 32 <= lost <= 2048 + 32 * 32
 
     import yaml
 
