@@ -16,16 +16,17 @@ reproduce in distribution, not digit for digit.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import statistics
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from navrl.agents.agent_file import read_meta, resolve_agent
 from navrl.core.io import atomic_write_json, atomic_write_text
+from navrl.viz.curves import EVAL_SUCCESS, STEPS, read_progress
 
 ATTENTION_OFF = "hyperparams.policy_kwargs.features_extractor_kwargs.attention=false"
 TABLE_I = Path(__file__).parents[1] / "results" / "table-i" / "table_i.json"
@@ -79,29 +80,23 @@ def read_run(folder: Path) -> dict[str, Any]:
         if not path.is_file():
             raise SystemExit(f"{folder} is not a finished navrl train run: {path.name} is missing")
     config = yaml.safe_load(config_file.read_text())["config"]
-    with progress_file.open() as f:
-        rows = list(csv.DictReader(f))
-    evals = [
-        (int(float(r["time/total_timesteps"])), float(r["eval/success_rate"]))
-        for r in rows
-        if r.get("eval/success_rate")
-    ]
-    if not evals:
+    progress = read_progress(progress_file)
+    steps, success = progress[STEPS], progress.get(EVAL_SUCCESS, np.array([np.nan]))
+    if np.isnan(success).all():
         raise SystemExit(f"{folder}: progress.csv has no eval/success_rate (was eval_every set?)")
-    best_step, best = max(evals, key=lambda e: (e[1], -e[0]))  # the first best, as the run keeps it
-    wall = max(float(r["time/elapsed_s"]) for r in rows if r.get("time/elapsed_s"))
-    steps = max(int(float(r["time/total_timesteps"])) for r in rows if r.get("time/total_timesteps"))
-    return _record(folder.name, config, best, best_step, steps, wall)
+    first_best = int(np.nanargmax(success))  # the first best, as the run keeps it
+    best, best_step = float(success[first_best]), int(steps[first_best])
+    wall = float(np.nanmax(progress["time/elapsed_s"]))
+    return _record(folder.name, config, best, best_step, int(np.nanmax(steps)), wall)
 
 
 def read_agent(spec: str) -> dict[str, Any]:
     """``agent:NAME`` -> the same record from the training record an exported agent carries."""
-    path = resolve_agent(spec.removeprefix("agent:"))
-    training = read_meta(path).get("training") or {}
+    name = spec.removeprefix("agent:")
+    training = read_meta(resolve_agent(name)).get("training") or {}
     missing = [key for key in ("config", "best_eval_success", "steps", "wall_s") if training.get(key) is None]
     if missing:
         raise SystemExit(f"{spec}: its training record lacks {', '.join(missing)} (not exported from a run?)")
-    name = spec.removeprefix("agent:")
     return _record(name, training["config"], training["best_eval_success"], training["steps"], None, training["wall_s"])
 
 
