@@ -27,13 +27,14 @@ SMALL = TestSet(
 @pytest.mark.parametrize("name", sorted(DEFINITIONS))
 def test_shipped_test_sets_regenerate_byte_for_byte(name):
     assert generate_test_set(name).to_json() == shipped_path(name).read_text()
-    ts = load_test_set(name)
-    assert len(ts.cases) == 100 and len(ts.worlds) == 10 and ts.command == f"navrl testset generate {name}"
+    ts, d = load_test_set(name), DEFINITIONS[name]
+    assert len(ts.cases) == d.worlds * d.cases_per_world and len(ts.worlds) == d.worlds
+    assert ts.command == f"navrl testset generate {name} --overwrite-shipped" and ts.purpose == d.purpose
 
 
 def test_bad_test_set_names_and_files(tmp_path):
     with pytest.raises(
-        ValueError, match=r"unknown test set 'nope'; known: lidar-nav-100, moose-10x10, rough-terrain-100"
+        ValueError, match=r"unknown test set 'nope'; known: lidar-nav-100, lidar-nav-val, moose-10x10, moose-val, "
     ):
         load_test_set("nope")
     with pytest.raises(ValueError, match=r"does not exist"):

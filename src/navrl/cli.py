@@ -77,10 +77,26 @@ def main(argv: list[str] | None = None) -> int:
     pl.add_argument("runs", type=Path, nargs="+")
     pl.add_argument("--out", type=Path, default=Path("runs/curves.png"))
 
-    ts = sub.add_parser("testset", help="generate or show a shipped test set")
+    ts = sub.add_parser(
+        "testset",
+        help="generate or show a test set (a shipped one, or one drawn like it from other seeds)",
+        description="navrl testset generate --like rough-terrain-100 --world-seed 7 --case-seed 7 --worlds 20 "
+        "--out my-set.json draws a set exactly as rough-terrain-100 is drawn, from other worlds and cases; "
+        "navrl eval --test-set my-set.json runs it.",
+    )
     ts.add_argument("action", choices=["generate", "show"])
-    ts.add_argument("name")
-    ts.add_argument("--out", type=Path, default=None, help="file to write (default: the shipped file)")
+    ts.add_argument("name", nargs="?", default=None, help="a shipped set (generate: regenerate it; show: describe)")
+    ts.add_argument("--out", type=Path, default=None, help="file to write")
+    ts.add_argument("--like", default=None, help="draw a new set as this shipped set is drawn")
+    ts.add_argument("--world-seed", type=int, default=None, help="seed of the new set's worlds")
+    ts.add_argument("--case-seed", type=int, default=None, help="seed of the new set's start/goal cases")
+    ts.add_argument("--worlds", type=int, default=None, help="number of worlds")
+    ts.add_argument("--cases-per-world", type=int, default=None, help="cases drawn on each world")
+    ts.add_argument("--purpose", choices=["test", "validation"], default=None, help="what the set is for")
+    ts.add_argument("--set-name", dest="set_name", default=None, help="name recorded in the file")
+    ts.add_argument(
+        "--overwrite-shipped", action="store_true", help="allow writing over a shipped test-set file (regeneration)"
+    )
 
     terrain = sub.add_parser("terrain", help="generate a terrain, print statistics, save a heatmap")
     terrain.add_argument("--kind", choices=["hills", "perlin"], default="hills")
@@ -302,18 +318,58 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def _testset(args: argparse.Namespace) -> int:
-    from navrl.eval.test_sets import generate_test_set, load_test_set, save_test_set, shipped_path
+    from navrl.eval.test_sets import draw_test_set, generate_test_set, is_shipped_file, load_test_set, save_test_set
+    from navrl.eval.test_sets import shipped_path
 
     if args.action == "show":
+        if args.name is None:
+            raise ValueError("navrl testset show needs a test-set name or file")
         ts = load_test_set(args.name)
-        print(f"{ts.name}: {len(ts.cases)} cases on worlds {ts.worlds} of {ts.env_id}; {ts.description}")
+        print(f"{ts.name} ({ts.purpose}): {len(ts.cases)} cases on {len(ts.worlds)} worlds of {ts.env_id}; {ts.description}")
         print(f"env options: {json.dumps(ts.env_options)}; regenerate: {ts.command}")
         return 0
-    ts = generate_test_set(args.name)
-    path = args.out or shipped_path(args.name)
+    drawing = any(v is not None for v in (args.like, args.world_seed, args.case_seed, args.worlds, args.cases_per_world))
+    if args.name is not None and args.like is not None:
+        raise ValueError("give either a shipped set's NAME (regenerate it) or --like NAME (draw a new one), not both")
+    if drawing:
+        if args.like is None:
+            raise ValueError("--world-seed, --case-seed, --worlds and --cases-per-world need --like NAME")
+        if args.out is None:
+            raise ValueError("a drawn test set needs --out PATH (shipped files are never overwritten by a new draw)")
+        ts = draw_test_set(
+            args.like,
+            name=args.set_name,
+            world_seed=args.world_seed,
+            case_seed=args.case_seed,
+            worlds=args.worlds,
+            cases_per_world=args.cases_per_world,
+            purpose=args.purpose,
+        )
+        ts = _with_command(ts, args)
+    else:
+        if args.name is None:
+            raise ValueError("navrl testset generate needs a shipped set's NAME or --like NAME")
+        ts = generate_test_set(args.name)
+    path = args.out or shipped_path(ts.name)
+    if is_shipped_file(path) and not args.overwrite_shipped:
+        raise ValueError(f"{path} is a shipped test set; pass --overwrite-shipped to regenerate it, or --out PATH")
     save_test_set(ts, path)
-    print(f"wrote {len(ts.cases)} cases to {path}")
+    print(f"wrote {len(ts.cases)} cases ({ts.purpose}) to {path}")
     return 0
+
+
+def _with_command(ts: Any, args: argparse.Namespace) -> Any:
+    """The drawn set with the exact command that regenerates it (this one, with its --out)."""
+    from dataclasses import replace
+
+    parts = ["navrl testset generate", f"--like {args.like}"]
+    for flag, value in (("--world-seed", args.world_seed), ("--case-seed", args.case_seed), ("--worlds", args.worlds),
+                        ("--cases-per-world", args.cases_per_world), ("--purpose", args.purpose),
+                        ("--set-name", args.set_name)):  # fmt: skip
+        if value is not None:
+            parts.append(f"{flag} {value}")
+    parts.append(f"--out {args.out}")
+    return replace(ts, command=" ".join(parts))
 
 
 def _envs() -> int:

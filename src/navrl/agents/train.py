@@ -82,8 +82,13 @@ class TrainConfig:
     checkpoint_every: int = 100_000
     eval_every: int = 0
     """Evaluate on ``eval_test_set`` every this many steps (0: only at the end)."""
-    eval_test_set: str = "rough-terrain-100"
-    """Test set of the periodic and the final evaluation (``""``: no evaluation, no ``best_model.zip``)."""
+    eval_test_set: str = "auto"
+    """Set of the periodic and the final evaluation, on which ``best_model.zip`` is selected:
+    ``"auto"`` is the env's validation set (``rough-terrain-val``, ``moose-val``, ``lidar-nav-val``),
+    or a set's name or file; ``""``: no evaluation, no ``best_model.zip``."""
+    select_on_test: bool = False
+    """Allow ``eval_test_set`` to be a test set (refused otherwise: a model kept for its score on
+    the set it is reported on is optimistic). Agent files record the set they were selected on."""
     max_minutes: float = 0.0
     """Wall-clock budget of this invocation (0: none); training stops at the first step past it,
     then checkpoints, evaluates and saves as at the end of ``timesteps``."""
@@ -95,6 +100,10 @@ class TrainConfig:
                 raise ValueError(f"TrainConfig.{name} must be an integer >= 1; got {value!r}")
         if not isinstance(self.eval_every, int) or self.eval_every < 0:
             raise ValueError(f"TrainConfig.eval_every must be an integer >= 0; got {self.eval_every!r}")
+        if not isinstance(self.eval_test_set, str):
+            raise ValueError(f"TrainConfig.eval_test_set must be a set name, a file or ''; got {self.eval_test_set!r}")
+        if not isinstance(self.select_on_test, bool):
+            raise ValueError(f"TrainConfig.select_on_test must be true or false; got {self.select_on_test!r}")
         if not isinstance(self.max_minutes, int | float) or not math.isfinite(self.max_minutes) or self.max_minutes < 0:
             raise ValueError(f"TrainConfig.max_minutes must be a number >= 0 (0: no budget); got {self.max_minutes!r}")
         get_algorithm(self.algo)
@@ -277,7 +286,8 @@ def _truncate_progress(path: Path, steps: int) -> None:
     atomic_write_text(path, "".join(",".join(r) + "\n" for r in keep))
 
 
-def _meta(config: TrainConfig, venv: Any, steps: int, name: str) -> dict[str, Any]:
+def _meta(config: TrainConfig, venv: Any, steps: int, name: str, *, selected: bool = False) -> dict[str, Any]:
+    """The agent file's record; ``selected``: the model was kept for its score on the selection set."""
     return {
         "name": name,
         "env_id": config.env_id,
@@ -287,7 +297,18 @@ def _meta(config: TrainConfig, venv: Any, steps: int, name: str) -> dict[str, An
         "env": config.env,
         "timesteps": steps,
         "git_commit": git_commit(),
+        "selected_on": _selection_name(config) if selected else "",
     }
+
+
+def _selection_name(config: TrainConfig) -> str:
+    """The name of the set ``best_model.zip`` is selected on (``""``: none). Other agent files of a
+    run (the final model, checkpoints) record ``selected_on: ""``: they were not chosen by a score."""
+    if not config.eval_test_set:
+        return ""
+    from navrl.eval.test_sets import selection_set
+
+    return selection_set(config.eval_test_set, config.env_id, allow_test=config.select_on_test).name
 
 
 def train(config: TrainConfig, out: str | Path, *, resume: bool = False, progress: bool = True) -> Path:
@@ -297,6 +318,7 @@ def train(config: TrainConfig, out: str | Path, *, resume: bool = False, progres
 
     out = Path(out)
     ckpt = out / "checkpoints" / "last.zip"
+    _selection_name(config)  # a bad or test-set selection set fails here, not after an hour of training
     torch.set_num_threads(config.torch_threads)
     if resume:
         if not ckpt.exists():
@@ -431,11 +453,13 @@ class _RunCallback:
     def evaluate(self, model: Any) -> float:
         from navrl.agents.agent_file import AgentPolicy
         from navrl.eval.evaluate import evaluate
-        from navrl.eval.test_sets import load_test_set
+        from navrl.eval.test_sets import selection_set
 
         meta = _meta(self.config, self.venv, model.num_timesteps, f"{self.config.algo}-{self.config.sensing}")
         policy = AgentPolicy.from_model(model, meta)
-        result = evaluate(policy, load_test_set(self.config.eval_test_set), sensing=self.config.sensing)
+        c = self.config
+        test_set = selection_set(c.eval_test_set, c.env_id, allow_test=c.select_on_test)
+        result = evaluate(policy, test_set, sensing=c.sensing)
         success = float(np.mean([r.success for r in result.records]))
         model.logger.record("eval/success_rate", success)
         if success > self.best:
@@ -443,7 +467,8 @@ class _RunCallback:
             save_agent(
                 model,
                 self.out / "best_model.zip",
-                _meta(self.config, self.venv, model.num_timesteps, f"{self.config.algo}-{self.config.sensing}-best"),
+                _meta(self.config, self.venv, model.num_timesteps, f"{self.config.algo}-{self.config.sensing}-best",
+                      selected=True),  # fmt: skip
             )
         return success
 

@@ -16,9 +16,22 @@ Shipped sets (:data:`DEFINITIONS`):
 - ``moose-10x10``: seed 003's protocol, 10 terrain maps x 10 runs of ``navrl/Moose-v0`` at its
   default terrain (200 m x 200 m, 1 m cells, one Perlin octave of 10 m amplitude and 0.04
   cycles/m; goals 30 to 190 m away), pinned in the file.
+- ``rough-terrain-1000``: the reporting set of Table I, drawn as ``rough-terrain-100`` is drawn
+  but from 100 other unseen worlds x 10 cases: enough cases to tell methods apart (a 95 %
+  interval of about +-1.5 points near 95 % success).
 
-The worlds of a test set come from a world seed that training never uses (training pools use
-``pool.seed = 0``), so evaluation terrain is unseen.
+Three kinds of case sets are never mixed up (DESIGN.md, "Evaluation protocol"): training worlds
+(the pool, ``pool.seed = 0``), **validation** sets (``purpose="validation"``: periodic evaluation
+during training selects the kept model on them) and **test** sets (``purpose="test"``: reported,
+nothing is chosen on them). Each shipped set draws its worlds from its own world seed, so the
+three never share a world:
+
+- ``rough-terrain-val`` (20 worlds x 10 cases), ``moose-val`` (10 x 10) and ``lidar-nav-val``
+  (10 x 10): validation sets drawn like their env's test sets from other world and case seeds.
+
+:func:`draw_test_set` draws a set like a shipped one from any seeds and sizes (``navrl testset
+generate --like rough-terrain-100 --world-seed S --case-seed C --worlds W --cases-per-world K
+--out PATH``): results that hold only on the shipped cases do not count.
 """
 
 from __future__ import annotations
@@ -34,6 +47,10 @@ import numpy as np
 from navrl.core.io import atomic_write_text
 
 FORMAT_VERSION = 1
+PURPOSES = ("test", "validation")
+MAX_POOL_SIZE = 1024
+"""The world pool's largest size (:class:`navrl.worlds.pool.WorldPoolConfig`); a set of more
+worlds is still drawn (one world at a time) but runs its cases in several pool generations."""
 
 
 @dataclass(frozen=True)
@@ -61,8 +78,15 @@ class TestSet:
     command: str = ""
     """The command that regenerates the file."""
     extra: dict[str, Any] = field(default_factory=dict)
+    """Anything else the set's author records (kept verbatim through save and load)."""
+    purpose: str = "test"
+    """``"test"`` (report only) or ``"validation"`` (select models on it); see the module docstring."""
 
     __test__ = False  # not a pytest class
+
+    def __post_init__(self) -> None:
+        if self.purpose not in PURPOSES:
+            raise ValueError(f"TestSet.purpose must be one of {PURPOSES}; got {self.purpose!r}")
 
     @property
     def worlds(self) -> list[int]:
@@ -84,7 +108,9 @@ class TestSet:
             "description": self.description,
             "seed": self.seed,
             "command": self.command,
+            "purpose": self.purpose,
             "env_options": self.env_options,
+            **({"extra": self.extra} if self.extra else {}),
             "cases": [],
         }
         head = json.dumps(data, indent=1)[: -len("[]\n}")]
@@ -104,6 +130,13 @@ class TestSetDefinition:
     description: str
     sensing: str = "zero"
     """The (cheapest) sensing the env is built with to draw the cases; they do not depend on it."""
+    purpose: str = "test"
+    world_seed_key: tuple[str, ...] = ("pool", "seed")
+    """Where in ``env_options`` the world seed lives."""
+
+    @property
+    def world_seed(self) -> int:
+        return int(_get(self.env_options, self.world_seed_key))
 
 
 DEFINITIONS: dict[str, TestSetDefinition] = {
@@ -140,34 +173,178 @@ DEFINITIONS: dict[str, TestSetDefinition] = {
         description="seed 002: 10 unseen worlds of 15 random rectangles x 10 starts, goal (0, 0); "
         "the scenario (sensing, obstacles) is the caller's",
         sensing="range-10",
+        world_seed_key=("world", "seed"),
+    ),
+    "rough-terrain-1000": TestSetDefinition(
+        env_id="navrl/RoughTerrain-v0",
+        env_options={"pool": {"seed": 3_000_000, "size": 100}},
+        worlds=100,
+        cases_per_world=10,
+        seed=3_000_000,
+        description="Table I's reporting set: drawn as rough-terrain-100, from 100 other unseen Gaussian-hill "
+        "worlds x 10 start/goal pairs",
+    ),
+    "rough-terrain-val": TestSetDefinition(
+        env_id="navrl/RoughTerrain-v0",
+        env_options={"pool": {"seed": 2_000_000, "size": 20}},
+        worlds=20,
+        cases_per_world=10,
+        seed=2_000_000,
+        description="validation set of navrl/RoughTerrain-v0 (model selection during training): drawn as "
+        "rough-terrain-100 from 20 other worlds x 10 start/goal pairs",
+        purpose="validation",
+    ),
+    "moose-val": TestSetDefinition(
+        env_id="navrl/Moose-v0",
+        env_options={
+            "pool": {"seed": 2_000_003, "size": 10},
+            "terrain": {
+                "kind": "perlin",
+                "size_m": 200.0,
+                "cell_m": 1.0,
+                "perlin": {"amplitude_m": 10.0, "frequency_per_m": 0.04, "octaves": 1},
+            },
+        },
+        worlds=10,
+        cases_per_world=10,
+        seed=2_000_003,
+        description="validation set of navrl/Moose-v0 (model selection during training): drawn as moose-10x10 "
+        "from 10 other terrain maps x 10 runs",
+        purpose="validation",
+    ),
+    "lidar-nav-val": TestSetDefinition(
+        env_id="navrl/LidarNav-v0",
+        env_options={"world": {"seed": 2_000_002}},
+        worlds=10,
+        cases_per_world=10,
+        seed=2_000_002,
+        description="validation set of navrl/LidarNav-v0 (model selection during training): drawn as "
+        "lidar-nav-100 from 10 other worlds x 10 starts, goal (0, 0)",
+        sensing="range-10",
+        purpose="validation",
+        world_seed_key=("world", "seed"),
     ),
 }
+
+VALIDATION_SETS = {d.env_id: name for name, d in DEFINITIONS.items() if d.purpose == "validation"}
+"""The validation set of each env: what training selects its kept model on by default."""
 
 
 def generate_test_set(name: str) -> TestSet:
     """Draw the cases of shipped test set ``name`` with the env's own episode sampler."""
+    return draw_test_set(name, name=name, command=f"navrl testset generate {name} --overwrite-shipped")
+
+
+def draw_test_set(
+    like: str,
+    *,
+    name: str | None = None,
+    world_seed: int | None = None,
+    case_seed: int | None = None,
+    worlds: int | None = None,
+    cases_per_world: int | None = None,
+    purpose: str | None = None,
+    command: str | None = None,
+) -> TestSet:
+    """A set drawn exactly as shipped set ``like`` is drawn, with other seeds and sizes.
+
+    World ``w`` of the set is world id ``w`` of the env's world generator seeded ``world_seed``;
+    its ``cases_per_world`` cases are the first episodes of a batch reset with seed
+    ``case_seed + 1000 * w`` on that world. The world pool is sized to the set (at most
+    :data:`MAX_POOL_SIZE` worlds at once). Unset arguments take ``like``'s values.
+    """
     import navrl
 
-    if name not in DEFINITIONS:
-        raise ValueError(f"unknown test set {name!r}; known: {', '.join(sorted(DEFINITIONS))}")
-    d = DEFINITIONS[name]
-    env: Any = navrl.make_vec(d.env_id, num_envs=d.cases_per_world, sensing=d.sensing, **d.env_options)
+    d = _definition(like)
+    world_seed = d.world_seed if world_seed is None else world_seed
+    case_seed = d.seed if case_seed is None else case_seed
+    worlds = d.worlds if worlds is None else worlds
+    k = d.cases_per_world if cases_per_world is None else cases_per_world
+    purpose = d.purpose if purpose is None else purpose
+    for label, value, lo in (("world seed", world_seed, 0), ("case seed", case_seed, 0), ("worlds", worlds, 1),
+                             ("cases per world", k, 1)):  # fmt: skip
+        if not isinstance(value, int | np.integer) or isinstance(value, bool) or value < lo:
+            raise ValueError(f"test set {label} must be an integer >= {lo}; got {value!r}")
+    if purpose not in PURPOSES:
+        raise ValueError(f"test set purpose must be one of {PURPOSES}; got {purpose!r}")
+    options = _set(d.env_options, d.world_seed_key, int(world_seed))
+    if "pool" in options:
+        options = _set(options, ("pool", "size"), min(int(worlds), MAX_POOL_SIZE))
+    env: Any = navrl.make_vec(d.env_id, num_envs=int(k), sensing=d.sensing, **options)
     cases: list[TestCase] = []
-    for world in range(d.worlds):
-        env.reset(seed=d.seed + 1000 * world, options={"world": world})
-        for i in range(d.cases_per_world):
+    for world in range(int(worlds)):
+        env.reset(seed=int(case_seed) + 1000 * world, options={"world": world})
+        for i in range(int(k)):
             x, y, yaw = (round(float(v), 4) for v in env.pose[i])
             gx, gy = (round(float(v), 4) for v in env.goal[i])
             cases.append(TestCase(world=world, start=(x, y, yaw), goal=(gx, gy)))
+    env.close()
+    name = name or f"{like}-like-w{world_seed}-c{case_seed}-{worlds}x{k}"
+    if command is None:
+        command = (
+            f"navrl testset generate --like {like} --world-seed {world_seed} --case-seed {case_seed} "
+            f"--worlds {worlds} --cases-per-world {k} --set-name {name} --out PATH"
+        )
+    description = d.description if name == like else f"drawn like {like} ({d.description}) from other seeds"
     return TestSet(
         name=name,
         env_id=d.env_id,
-        env_options=d.env_options,
+        env_options=options,
         cases=tuple(cases),
-        description=d.description,
-        seed=d.seed,
-        command=f"navrl testset generate {name}",
+        description=description,
+        seed=int(case_seed),
+        command=command,
+        purpose=purpose,
     )
+
+
+def selection_set(name: str, env_id: str, *, allow_test: bool = False) -> TestSet:
+    """The set a training run selects its kept model on: ``"auto"`` is the env's validation set.
+
+    Selecting on a test set is refused unless ``allow_test`` (``TrainConfig.select_on_test``): a
+    model chosen by its score on the set it is reported on is optimistic by construction.
+    """
+    if name == "auto":
+        if env_id not in VALIDATION_SETS:
+            raise ValueError(f"no validation set is shipped for {env_id}; set eval_test_set to a test-set name or file")
+        name = VALIDATION_SETS[env_id]
+    test_set = load_test_set(name)
+    if test_set.env_id != env_id:
+        raise ValueError(f"evaluation set {test_set.name!r} belongs to {test_set.env_id}, not to {env_id}")
+    if test_set.purpose != "validation" and not allow_test:
+        raise ValueError(
+            f"evaluation set {test_set.name!r} is a test set: selecting the kept model on it would report an "
+            f"optimistic score. Use its validation set ({VALIDATION_SETS.get(env_id, 'none shipped')!r}, the "
+            "default 'auto') or set select_on_test=true to select on it on purpose (recorded in the agent file)"
+        )
+    return test_set
+
+
+def is_shipped_file(path: str | Path) -> bool:
+    """Whether ``path`` is one of the package's shipped test-set files."""
+    target = Path(path).resolve()
+    return any(shipped_path(name).resolve() == target for name in DEFINITIONS)
+
+
+def _definition(name: str) -> TestSetDefinition:
+    if name not in DEFINITIONS:
+        raise ValueError(f"unknown test set {name!r}; known: {', '.join(sorted(DEFINITIONS))}")
+    return DEFINITIONS[name]
+
+
+def _get(tree: dict[str, Any], key: tuple[str, ...]) -> Any:
+    node: Any = tree
+    for part in key:
+        node = node[part]
+    return node
+
+
+def _set(tree: dict[str, Any], key: tuple[str, ...], value: Any) -> dict[str, Any]:
+    """A copy of the nested dict ``tree`` with ``tree[key[0]][key[1]]... = value``."""
+    out = dict(tree)
+    head, *rest = key
+    out[head] = _set(dict(tree.get(head, {})), tuple(rest), value) if rest else value
+    return out
 
 
 def shipped_path(name: str) -> Path:
@@ -220,6 +397,11 @@ def _parse(data: Any, path: Path) -> TestSet:
         cases.append(TestCase(world=world, start=start, goal=goal))
     if not cases:
         raise fail("it has no cases")
+    purpose = data.get("purpose", "test")
+    if purpose not in PURPOSES:
+        raise fail(f"'purpose' must be one of {PURPOSES}; got {purpose!r}")
+    if not isinstance(data.get("extra", {}), dict):
+        raise fail("'extra' must be an object")
     return TestSet(
         name=data["name"],
         env_id=data["env_id"],
@@ -228,4 +410,6 @@ def _parse(data: Any, path: Path) -> TestSet:
         description=str(data.get("description", "")),
         seed=int(data.get("seed", 0)),
         command=str(data.get("command", "")),
+        extra=dict(data.get("extra", {})),
+        purpose=purpose,
     )

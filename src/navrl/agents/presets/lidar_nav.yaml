@@ -16,7 +16,6 @@ env_id: navrl/LidarNav-v0
 sac:
   num_envs: 32
   torch_threads: 1
-  eval_test_set: lidar-nav-100
   env: {progress_reward: 2.0}
   hyperparams:
     learning_rate: 1.0e-3
@@ -32,7 +31,6 @@ sac:
 ppo:
   num_envs: 256
   torch_threads: 1
-  eval_test_set: lidar-nav-100
   env: {progress_reward: 2.0}
   hyperparams:
     n_steps: 64

@@ -14,7 +14,6 @@ env_id: navrl/Moose-v0
 a2c:
   num_envs: 64
   torch_threads: 1
-  eval_test_set: moose-10x10
   eval_every: 250000
   checkpoint_every: 250000
   env: {pool: {size: 1, refresh_every_steps: 1563}}
@@ -34,7 +33,6 @@ a2c:
 ppo:
   num_envs: 128
   torch_threads: 1
-  eval_test_set: moose-10x10
   eval_every: 250000
   checkpoint_every: 250000
   env:
