@@ -73,6 +73,7 @@ from numpy.typing import NDArray
 
 from navrl.core.batched_env import BatchedEnv, Obs
 from navrl.core.config import build, check_choice, check_range, replace
+from navrl.core.geometry import wrap_angle
 from navrl.core.single import SingleEnv
 from navrl.robots.unicycle import UnicycleConfig, clip_to_bounds, unicycle_step
 from navrl.sensors.lidar2d import NO_HIT, Lidar2DConfig, cast_rays, min_pool
@@ -362,7 +363,7 @@ class LidarNavEnv(BatchedEnv):
                 f"reset option start={self.pose[rows[k]].tolist()} of row {rows[k]} is off the map or on an obstacle "
                 f"of world {int(self.world_id[rows[k]])}"
             )
-        self.pose[rows, 2] = (self.pose[rows, 2] + math.pi) % (2 * math.pi) - math.pi
+        self.pose[rows, 2] = wrap_angle(self.pose[rows, 2])
 
     def _free(self, world: NDArray[np.int64], x: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.bool_]:
         w = self.config.world

@@ -42,6 +42,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.config import build, check_range
+from navrl.core.geometry import wrap_angle_scalar
 from navrl.core.kernels import batch_kernel
 
 _ARC_STEP_RAD = math.radians(4.0)
@@ -200,7 +201,7 @@ def dwa_decide(
                 if clearance < keep_out:
                     continue  # inadmissible: it would hit a return
                 err = math.atan2(gy - ty, gx - tx) - tth
-                err = (err + math.pi) % (2 * math.pi) - math.pi
+                err = wrap_angle_scalar(err)
                 score = heading_weight * (1.0 - abs(err) / math.pi)
                 score += clearance_weight * min(clearance - keep_out, clearance_cap) / clearance_cap
                 score += velocity_weight * (v / v_max)

@@ -35,11 +35,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.config import check_range
+from navrl.core.geometry import wrap_angle_scalar
 from navrl.core.kernels import batch_kernel
 from navrl.robots.grid_yaw import attitude
 from navrl.worlds.terrain import bilinear_at
-
-_TWO_PI = 2.0 * math.pi
 
 
 @dataclass(frozen=True)
@@ -134,7 +133,7 @@ def drive(
             pyaw += w * h
         x[m] = px
         y[m] = py
-        yaw[m] = (pyaw + math.pi) % _TWO_PI - math.pi
+        yaw[m] = wrap_angle_scalar(pyaw)
         blocked[m] = count
 
 

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.config import check_range
+from navrl.core.geometry import wrap_angle
 from navrl.core.kernels import batch_kernel
 from navrl.worlds.terrain import bilinear_at
 
@@ -70,11 +71,6 @@ class GridYawVehicleConfig:
             np.array([0.0, -d, d]),
             np.array([self.forward_step_m, self.turn_advance_m, self.turn_advance_m]),
         )
-
-
-def wrap_angle(a: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Wrap angles to [-pi, pi)."""
-    return (a + np.pi) % (2 * np.pi) - np.pi
 
 
 def next_pose(

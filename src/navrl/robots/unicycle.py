@@ -14,13 +14,13 @@ Eqs. 3.6-3.7 clip the position to the map shrunk by a padding; :func:`clip_to_bo
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.config import check_interval, check_range
+from navrl.core.geometry import wrap_angle
 
 
 @dataclass(frozen=True)
@@ -47,11 +47,6 @@ class UnicycleConfig:
             )
         check_range(f"{name}.max_angular_speed_radps", self.max_angular_speed_radps, 0.0, 10.0, low_open=True)
         check_range(f"{name}.radius_m", self.radius_m, 0.0, 2.0, low_open=True)
-
-
-def wrap_angle(a: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Angles wrapped to [-pi, pi)."""
-    return (np.asarray(a) + math.pi) % (2 * math.pi) - math.pi
 
 
 def unicycle_step(

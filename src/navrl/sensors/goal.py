@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from navrl.core.geometry import bearing_to
+
 
 def goal_bearing(
     x: NDArray[np.float64],
@@ -14,5 +16,4 @@ def goal_bearing(
     gy: NDArray[np.float64],
 ) -> NDArray[np.float64]:
     """Angle from the heading to the goal [rad] in [-pi, pi), positive = goal to the left."""
-    a = np.arctan2(gy - y, gx - x) - yaw
-    return (a + np.pi) % (2 * np.pi) - np.pi
+    return bearing_to(x, y, yaw, gx, gy)
