@@ -12,7 +12,8 @@ from stable_baselines3.common.env_util import make_vec_env
 
 from navrl.agents.agent_file import AgentPolicy, read_meta
 from navrl.agents.algorithms import get_algorithm
-from navrl.agents.rainbow import PrioritizedNStepReplayBuffer, Rainbow, SumTree, project_distribution
+from navrl.agents.rainbow import Rainbow
+from navrl.agents.replay import PrioritizedNStepReplayBuffer, SumTree, project_distribution
 from navrl.agents.train import TrainConfig, resolve_config, train
 
 CARTPOLE: dict[str, Any] = {
@@ -180,7 +181,7 @@ def test_registered_and_trained_by_navrl_train_with_its_replay_buffer(tmp_path):
 def test_dict_observations_train_through_patch_state_extractor():
     import navrl
     from navrl.agents.extractors import PatchStateExtractor
-    from navrl.agents.rainbow import PrioritizedNStepDictReplayBuffer
+    from navrl.agents.replay import PrioritizedNStepDictReplayBuffer
 
     venv = navrl.make_sb3_vec(
         "navrl/RoughTerrain-v0", num_envs=8, sensing="local-ahead", terrain={"size_m": 60.0}, pool={"size": 2}

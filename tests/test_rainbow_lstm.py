@@ -12,8 +12,8 @@ from stable_baselines3.common.env_util import make_vec_env
 
 from navrl.agents.agent_file import AgentPolicy, read_meta
 from navrl.agents.algorithms import get_algorithm
-from navrl.agents.rainbow import PrioritizedNStepReplayBuffer
-from navrl.agents.rainbow_lstm import RainbowLSTM, SequenceReplayBuffer, SequenceSamples
+from navrl.agents.rainbow_lstm import RainbowLSTM
+from navrl.agents.replay import PrioritizedNStepReplayBuffer, SequenceReplayBuffer, SequenceSamples
 from navrl.agents.train import TrainConfig, resolve_config, train
 from navrl.envs.pomdp import KeepObservationEntries, cartpole_without_velocities
 
@@ -251,7 +251,7 @@ def test_bootstrap_values_equal_reading_each_stored_next_observation_after_its_s
 def test_dict_observations_train_with_the_attention_patch_extractor():
     import navrl
     from navrl.agents.extractors import PatchStateExtractor
-    from navrl.agents.rainbow_lstm import DictSequenceReplayBuffer
+    from navrl.agents.replay import DictSequenceReplayBuffer
 
     venv = navrl.make_sb3_vec(
         "navrl/RoughTerrain-v0", num_envs=8, sensing="local-ahead", terrain={"size_m": 60.0}, pool={"size": 2}
@@ -277,3 +277,41 @@ def test_buffers_refuse_optimize_memory_usage() -> None:
         SequenceReplayBuffer(16, space, gym.spaces.Discrete(2), seq_len=4, **common)
     with pytest.raises(ValueError, match="PrioritizedNStepReplayBuffer does not support optimize_memory_usage=True"):
         PrioritizedNStepReplayBuffer(16, space, gym.spaces.Discrete(2), **common)
+
+
+def test_every_class_a_shipped_agent_names_resolves_to_the_split_modules() -> None:
+    """Saved models pickle class paths (SB3's ``data`` member): each navrl path a shipped zip names
+    must still import, and the Rainbow classes behind them are the ones the split modules define."""
+    import base64
+    import io
+    import json
+    import pickle
+    import zipfile
+
+    from navrl.agents import rainbow, rainbow_lstm, rainbow_policies, replay
+    from navrl.agents.agent_file import shipped_agents
+
+    named: set[tuple[str, str]] = set()
+
+    class Recorder(pickle.Unpickler):
+        def find_class(self, module: str, name: str) -> Any:
+            if module.startswith("navrl"):
+                named.add((module, name))
+            return super().find_class(module, name)
+
+    for path in shipped_agents().values():
+        with zipfile.ZipFile(path) as archive:
+            data = json.loads(archive.read("data"))
+        for value in data.values():
+            if isinstance(value, dict) and ":serialized:" in value:
+                Recorder(io.BytesIO(base64.b64decode(value[":serialized:"]))).load()
+    assert ("navrl.agents.rainbow_lstm", "RecurrentRainbowPolicy") in named
+    assert ("navrl.agents.rainbow_lstm", "SequenceReplayBuffer") in named
+    assert rainbow_lstm.RecurrentRainbowPolicy is rainbow_policies.RecurrentRainbowPolicy
+    assert rainbow_lstm.MultiInputRecurrentRainbowPolicy is rainbow_policies.MultiInputRecurrentRainbowPolicy
+    assert rainbow_lstm.SequenceReplayBuffer is replay.SequenceReplayBuffer
+    assert rainbow_lstm.DictSequenceReplayBuffer is replay.DictSequenceReplayBuffer
+    for name in ("RainbowPolicy", "MultiInputRainbowPolicy"):  # what Rainbow (non-LSTM) checkpoints name
+        assert getattr(rainbow, name) is getattr(rainbow_policies, name)
+    for name in ("PrioritizedNStepReplayBuffer", "PrioritizedNStepDictReplayBuffer"):
+        assert getattr(rainbow, name) is getattr(replay, name)

@@ -24,313 +24,40 @@ keeps its switch; :class:`RainbowLSTM` adds the recurrent training of Kapturowsk
   mixture); new sequences get the largest priority seen.
 * ``predict(obs, state, episode_start)`` carries the state like sb3-contrib's recurrent policies:
   ``state`` is ``(h, c)``, each (n_envs, lstm_hidden_size); ``None`` starts from zeros.
+
+As for :mod:`navrl.agents.rainbow`, the parts live beside the algorithm: the recurrent network and
+policies in :mod:`navrl.agents.rainbow_policies`, the sequence buffers in :mod:`navrl.agents.replay`.
+This module re-exports the classes that the shipped agents' zips name by this path
+(``RecurrentRainbowPolicy``, ``MultiInputRecurrentRainbowPolicy``, ``SequenceReplayBuffer``,
+``DictSequenceReplayBuffer``); ``tests/test_rainbow_lstm.py`` checks that every class a shipped zip
+names resolves.
 """
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, NamedTuple
+from typing import Any, ClassVar
 
 import numpy as np
 import torch as th
 from gymnasium import spaces
-from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
+from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, CombinedExtractor
-from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
-from stable_baselines3.common.vec_env import VecNormalize
-from torch import nn
+from stable_baselines3.common.type_aliases import PyTorchObs
 
-from navrl.agents.rainbow import (
-    Rainbow,
-    RainbowNetwork,
-    RainbowPolicy,
-    _PrioritizedStorage,
+from navrl.agents.rainbow import Rainbow
+from navrl.agents.rainbow_policies import (
+    LSTMState,
+    MultiInputRecurrentRainbowPolicy,
+    RecurrentRainbowNetwork,
+    RecurrentRainbowPolicy,
+)
+from navrl.agents.replay import (
+    DictSequenceReplayBuffer,
+    SequenceMixin,
+    SequenceReplayBuffer,
+    SequenceSamples,
     project_distribution,
 )
-
-LSTMState = tuple[th.Tensor, th.Tensor]
-
-
-# --------------------------------------------------------------------------- the network
-
-
-class RecurrentRainbowNetwork(RainbowNetwork):
-    """Features extractor -> LSTM (``lstm_hidden_size``) -> trunk -> dueling C51 heads.
-
-    :meth:`step` advances one step for a batch; :meth:`unroll` a (time, batch) sequence, zeroing
-    the state where ``episode_starts`` is set.
-    """
-
-    def __init__(self, *args: Any, lstm_hidden_size: int = 64, **kwargs: Any) -> None:
-        if not isinstance(lstm_hidden_size, int) or lstm_hidden_size < 1:
-            raise ValueError(f"lstm_hidden_size must be a positive int; got {lstm_hidden_size!r}")
-        kwargs["head_in"] = lstm_hidden_size
-        super().__init__(*args, **kwargs)
-        self.lstm_hidden_size = lstm_hidden_size
-        self.lstm = nn.LSTMCell(self.features_dim, lstm_hidden_size)
-
-    def encode(self, obs: PyTorchObs) -> th.Tensor:
-        """Features of a (batch, ...) observation."""
-        return self.extract_features(obs, self.features_extractor)
-
-    def initial_state(self, n: int) -> LSTMState:
-        zeros = th.zeros(n, self.lstm_hidden_size, device=self.device)
-        return zeros, zeros.clone()
-
-    def step(self, features: th.Tensor, state: LSTMState, episode_starts: th.Tensor | None = None) -> LSTMState:
-        """The LSTM state after reading ``features``; rows with ``episode_starts`` start from zeros."""
-        h, c = state
-        if episode_starts is not None:
-            keep = (1.0 - episode_starts.float()).unsqueeze(-1)
-            h, c = h * keep, c * keep
-        return self.lstm(features, (h, c))
-
-    def unroll(
-        self, features: th.Tensor, state: LSTMState, episode_starts: th.Tensor
-    ) -> tuple[th.Tensor, th.Tensor, LSTMState]:
-        """(h, c) after each step, each (time, batch, hidden), for (time, batch, features) inputs."""
-        hs, cs = [], []
-        for t in range(features.shape[0]):
-            state = self.step(features[t], state, episode_starts[t])
-            hs.append(state[0])
-            cs.append(state[1])
-        return th.stack(hs), th.stack(cs), state
-
-    def forward(self, obs: PyTorchObs) -> th.Tensor:
-        raise TypeError("RecurrentRainbowNetwork needs its LSTM state: use step / unroll, then head")
-
-    def _predict(self, observation: PyTorchObs, deterministic: bool = True) -> th.Tensor:
-        raise TypeError("RecurrentRainbowNetwork needs its LSTM state: use RecurrentRainbowPolicy.predict")
-
-    def _get_constructor_parameters(self) -> dict[str, Any]:
-        return {**super()._get_constructor_parameters(), "lstm_hidden_size": self.lstm_hidden_size}
-
-
-class RecurrentRainbowPolicy(RainbowPolicy):
-    """:class:`RainbowPolicy` whose networks are :class:`RecurrentRainbowNetwork`; ``predict`` carries state."""
-
-    q_net: RecurrentRainbowNetwork
-    q_net_target: RecurrentRainbowNetwork
-
-    def __init__(self, *args: Any, lstm_hidden_size: int = 64, **kwargs: Any) -> None:
-        self.lstm_hidden_size = lstm_hidden_size  # read by make_q_net during super().__init__
-        super().__init__(*args, **kwargs)
-
-    def make_q_net(self) -> RecurrentRainbowNetwork:
-        net_args = self._update_features_extractor(self.net_args, features_extractor=None)
-        return RecurrentRainbowNetwork(**net_args, lstm_hidden_size=self.lstm_hidden_size).to(self.device)
-
-    def step_logits(
-        self, obs: PyTorchObs, state: LSTMState, episode_starts: th.Tensor, deterministic: bool = True
-    ) -> tuple[th.Tensor, LSTMState]:
-        """(logits, new state) of the online net for one batch step (noise on when not deterministic)."""
-        was_training = self.q_net.training
-        self.q_net.set_training_mode(bool(self.net_args["noisy"]) and not deterministic)  # noise only when exploring
-        try:
-            state = self.q_net.step(self.q_net.encode(obs), state, episode_starts)
-            return self.q_net.head(state[0]), state
-        finally:
-            self.q_net.set_training_mode(was_training)
-
-    def predict(
-        self,
-        observation: np.ndarray | dict[str, np.ndarray],
-        state: tuple[np.ndarray, ...] | None = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = False,
-    ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
-        """Greedy actions and the new ``(h, c)``; ``episode_start`` rows start from a zero state."""
-        self.set_training_mode(False)
-        obs, vectorized = self.obs_to_tensor(observation)
-        n = (next(iter(obs.values())) if isinstance(obs, dict) else obs).shape[0]
-        with th.no_grad():
-            if state is None:
-                lstm_state = self.q_net.initial_state(n)
-            else:
-                lstm_state = tuple(th.as_tensor(np.asarray(s), dtype=th.float32, device=self.device) for s in state)  # type: ignore[assignment]
-                if lstm_state[0].shape != (n, self.lstm_hidden_size):
-                    raise ValueError(
-                        f"state must be (h, c), each ({n}, {self.lstm_hidden_size}); got {tuple(lstm_state[0].shape)}"
-                    )
-            starts = th.zeros(n) if episode_start is None else th.as_tensor(np.asarray(episode_start, dtype=np.float32))
-            logits, (h, c) = self.step_logits(obs, lstm_state, starts.to(self.device), deterministic)
-            actions = self.q_net.expected(logits).argmax(dim=1).cpu().numpy()
-        if not vectorized:
-            actions = actions.squeeze(axis=0)
-        return actions, (h.cpu().numpy(), c.cpu().numpy())
-
-    def _predict(self, obs: PyTorchObs, deterministic: bool = True) -> th.Tensor:
-        raise TypeError("RecurrentRainbowPolicy needs its LSTM state: call predict(obs, state, episode_start)")
-
-    def _get_constructor_parameters(self) -> dict[str, Any]:
-        return {**super()._get_constructor_parameters(), "lstm_hidden_size": self.lstm_hidden_size}
-
-
-class MultiInputRecurrentRainbowPolicy(RecurrentRainbowPolicy):
-    """:class:`RecurrentRainbowPolicy` for Dict observations (``CombinedExtractor`` by default)."""
-
-    def __init__(
-        self,
-        observation_space: spaces.Dict,
-        action_space: spaces.Discrete,
-        lr_schedule: Schedule,
-        features_extractor_class: type[BaseFeaturesExtractor] = CombinedExtractor,
-        **kwargs: Any,
-    ) -> None:
-        super().__init__(
-            observation_space, action_space, lr_schedule, features_extractor_class=features_extractor_class, **kwargs
-        )
-
-
-# --------------------------------------------------------------------------- sequence replay
-
-
-class SequenceSamples(NamedTuple):
-    """A batch of ``batch`` sequences of ``time`` steps; arrays are (time, batch, ...)."""
-
-    observations: PyTorchObs
-    actions: th.Tensor
-    rewards: th.Tensor
-    terminated: th.Tensor
-    """1 where the episode terminated at this step (bootstrap 0), 0 for truncations."""
-    ended: th.Tensor
-    """1 where the episode ended (terminated or truncated) at this step."""
-    episode_starts: th.Tensor
-    """1 where a step starts an episode (after an end inside the sequence)."""
-    state: LSTMState
-    """Stored LSTM state before the first step, each (batch, hidden)."""
-    weights: th.Tensor
-    """(batch,) importance weights."""
-    indices: np.ndarray
-    """(batch,) flat slots of the first steps, for :meth:`SequenceReplayBuffer.update_priorities`."""
-    rows: np.ndarray
-    """(time, batch) buffer rows of the steps (with ``cols``: :meth:`SequenceReplayBuffer.next_observations_at`)."""
-    cols: np.ndarray
-    """(time, batch) env columns of the steps."""
-
-
-class _SequenceMixin(_PrioritizedStorage):
-    """Stored LSTM states and prioritised sampling of whole sequences over SB3's (step, env) storage.
-
-    Slot ``row * n_envs + env`` of the sum-tree stands for the sequence that starts at ``row`` in
-    column ``env``; it has mass only while that sequence is complete and older than the write
-    position (the newest ``seq_len - 1`` rows have none).
-    """
-
-    def __init__(
-        self,
-        *args: Any,
-        seq_len: int = 24,
-        lstm_hidden_size: int = 64,
-        prioritized: bool = True,
-        alpha: float = 0.6,
-        **kwargs: Any,
-    ) -> None:
-        """SB3's buffer arguments, then the sequence length (stored rows per sample), the LSTM width,
-        prioritised sampling on / off and the priority exponent."""
-        super().__init__(*args, **kwargs)
-        if seq_len < 1 or seq_len > self.buffer_size:
-            raise ValueError(
-                f"sequence length ({seq_len} stored steps: burn_in + sequence_length + 1) must be in [1, buffer rows "
-                f"{self.buffer_size}]; raise buffer_size or shorten the sequences"
-            )
-        self.seq_len = seq_len
-        self._init_priority_tree(prioritized, alpha)
-        self.rows_written = 0
-        shape = (self.buffer_size, self.n_envs, lstm_hidden_size)
-        self.states_h = np.zeros(shape, dtype=np.float32)
-        self.states_c = np.zeros(shape, dtype=np.float32)
-        self.pending_state: tuple[np.ndarray, np.ndarray] | None = None
-        """The LSTM state before the observation of the next ``add``; set by the algorithm."""
-
-    def add(self, *args: Any, **kwargs: Any) -> None:
-        pos = self.pos
-        super().add(*args, **kwargs)  # type: ignore[misc]
-        self._store_state(pos)
-
-    def _slots(self, row: int) -> np.ndarray:
-        return row * self.n_envs + np.arange(self.n_envs)
-
-    def _store_state(self, pos: int) -> None:
-        if self.pending_state is None:
-            raise RuntimeError("SequenceReplayBuffer.add needs pending_state (the LSTM state) set before each add")
-        self.states_h[pos], self.states_c[pos] = self.pending_state
-        self.pending_state = None
-        self.rows_written += 1
-        if self.tree is not None:
-            self.tree.set(self._slots(pos), np.zeros(self.n_envs))  # the newest row starts no complete sequence
-            if self.rows_written >= self.seq_len:
-                self.tree.set(self._slots((pos - self.seq_len + 1) % self.buffer_size), self.max_priority**self.alpha)
-
-    @property
-    def n_sequences(self) -> int:
-        """Complete sequences per env column."""
-        rows = self.buffer_size if self.full else self.pos
-        return max(rows - self.seq_len + 1, 0)
-
-    def sample_sequences(self, batch_size: int, env: VecNormalize | None = None) -> SequenceSamples:
-        if self.n_sequences < 1:
-            raise ValueError(
-                f"the buffer holds no complete sequence of {self.seq_len} steps yet (raise learning_starts)"
-            )
-        newest = (self.pos - 1) % self.buffer_size
-        if self.tree is None:
-            ages = np.random.randint(self.seq_len - 1, self.seq_len - 1 + self.n_sequences, size=batch_size)  # noqa: NPY002
-            starts = (newest - ages) % self.buffer_size
-            envs = np.random.randint(0, self.n_envs, size=batch_size)  # noqa: NPY002
-            indices = starts * self.n_envs + envs
-            weights = th.ones(batch_size, device=self.device)
-        else:
-            indices = self.tree.sample(batch_size, np.random.default_rng(np.random.randint(2**31)))  # noqa: NPY002
-            starts, envs = np.divmod(indices, self.n_envs)
-            probs = self.tree.get(indices) / self.tree.total
-            w = (self.n_sequences * self.n_envs * probs) ** (-self.beta)
-            weights = th.as_tensor(w / w.max(), dtype=th.float32, device=self.device)
-        rows = (starts[None, :] + np.arange(self.seq_len)[:, None]) % self.buffer_size  # (time, batch)
-        cols = np.broadcast_to(envs[None, :], rows.shape)
-        dones = self.dones[rows, cols].astype(np.float32)
-        timeouts = self.timeouts[rows, cols].astype(np.float32)
-        ended = np.maximum(dones, timeouts)
-        episode_starts = np.zeros_like(ended)
-        episode_starts[1:] = ended[:-1]
-        to = self.to_torch  # type: ignore[attr-defined]
-        return SequenceSamples(
-            observations=self._take(self.observations, rows, cols, env),
-            actions=to(self.actions[rows, cols].reshape(rows.shape)).long(),
-            rewards=to(self._normalize_reward(self.rewards[rows, cols], env)),  # type: ignore[attr-defined]
-            terminated=to(dones * (1.0 - timeouts)),
-            ended=to(ended),
-            episode_starts=to(episode_starts),
-            state=(to(self.states_h[starts, envs]), to(self.states_c[starts, envs])),
-            weights=weights,
-            indices=indices,
-            rows=rows,
-            cols=cols,
-        )
-
-    def next_observations_at(self, rows: np.ndarray, cols: np.ndarray, env: VecNormalize | None = None) -> PyTorchObs:
-        """The stored next observations of steps (``rows``, ``cols``): a truncated episode's last one."""
-        return self._take(self.next_observations, rows, cols, env)
-
-    def _take(self, store: Any, rows: np.ndarray, cols: np.ndarray, env: VecNormalize | None) -> PyTorchObs:
-        to = self.to_torch  # type: ignore[attr-defined]
-        if isinstance(store, dict):
-            return {k: to(v) for k, v in self._normalize_obs({k: v[rows, cols] for k, v in store.items()}, env).items()}  # type: ignore[attr-defined]
-        return to(self._normalize_obs(store[rows, cols], env))  # type: ignore[attr-defined]
-
-    def sample(self, batch_size: int, env: VecNormalize | None = None) -> Any:
-        raise TypeError("SequenceReplayBuffer samples whole sequences: use sample_sequences")
-
-
-class SequenceReplayBuffer(_SequenceMixin, ReplayBuffer):
-    """SB3 ``ReplayBuffer`` plus stored LSTM states and (prioritised) sequence sampling."""
-
-
-class DictSequenceReplayBuffer(_SequenceMixin, DictReplayBuffer):
-    """:class:`SequenceReplayBuffer` for Dict observations (on SB3's ``DictReplayBuffer``)."""
-
-
-# --------------------------------------------------------------------------- the algorithm
 
 
 def _flat(obs: PyTorchObs) -> PyTorchObs:
@@ -480,7 +207,7 @@ class RainbowLSTM(Rainbow):
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
         buffer = self.replay_buffer
-        assert isinstance(buffer, _SequenceMixin)
+        assert isinstance(buffer, SequenceMixin)
         if buffer.n_sequences < 1:
             return
         losses = []
@@ -532,9 +259,7 @@ class RainbowLSTM(Rainbow):
         if self.prioritized:
             self.logger.record("train/per_beta", buffer.beta)
 
-    def _unroll_sequences(
-        self, buffer: _SequenceMixin, data: SequenceSamples
-    ) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
+    def _unroll_sequences(self, buffer: SequenceMixin, data: SequenceSamples) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
         """Online logits of the learnt steps, and the online / target logits of each learnt step's next observation.
 
         A sampled sequence holds ``burn_in + sequence_length + 1`` steps; the last one is read only
@@ -612,12 +337,10 @@ class RainbowLSTM(Rainbow):
         return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
 
 
-__all__ = [
+__all__ = [  # RainbowLSTM, and the classes that saved models (the shipped agents) name by this module's path
     "DictSequenceReplayBuffer",
     "MultiInputRecurrentRainbowPolicy",
     "RainbowLSTM",
-    "RecurrentRainbowNetwork",
     "RecurrentRainbowPolicy",
     "SequenceReplayBuffer",
-    "SequenceSamples",
 ]
