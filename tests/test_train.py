@@ -235,3 +235,41 @@ def test_recurrent_ppo_trains_evaluates_and_loads(tmp_path):
     agent = AgentPolicy(final)
     result = evaluate(agent, SMALL_SET, sensing="zero")
     assert len(result.records) == 2 and agent._state is not None  # the LSTM state was carried
+
+
+def test_navrl_train_takes_a_scenario_by_name_and_navrl_export_ships_the_final_model(tmp_path, capsys):
+    """The one training path for LidarNav (the scenario sets the sensing) and the one shipping path
+    (``--model final`` for runs shipped as they ended, ``--label`` for the name tables print)."""
+    from navrl.cli import _train_sensing, main
+
+    run, shipped = tmp_path / "run", tmp_path / "shipped"
+    fast = ["--set", "num_envs=8", "--set", "hyperparams.n_steps=16", "--set", "hyperparams.batch_size=64"]
+    args = ["train", "--env", "navrl/LidarNav-v0", "--algo", "ppo", "--scenario", "no-obstacles", "--timesteps", "256"]
+    assert main([*args, *fast, "--set", "eval_test_set=''", "--no-progress", "--out", str(run)]) == 0
+    meta = read_meta(run / "final_model.zip")
+    assert meta["sensing"] == "range-10" and meta["env"]["scenario"] == "no-obstacles"
+    assert [r["time/total_timesteps"] for r in _rows(run)]  # navrl train's progress.csv columns
+    assert main(["export", str(run), "--name", "lidar-x", "--out", str(shipped)]) == 2  # no selection set: no best
+    err = capsys.readouterr().err
+    assert "has no best_model.zip" in err and "--model final exports the last model" in err
+    assert main(["export", str(run), "--name", "lidar-x", "--model", "final", "--label", "agent:lidar-x",
+                 "--out", str(shipped)]) == 0  # fmt: skip
+    exported = read_meta(shipped / "lidar-x.zip")
+    assert exported["name"] == "agent:lidar-x" and exported["training"]["model"] == "final"
+    assert exported["training"]["config"]["env"]["scenario"] == "no-obstacles"
+    assert AgentPolicy(shipped / "lidar-x.zip").sensing == "range-10"
+    # the sensing a run gets: --sensing, else the env's own, else the scenario's; a contradiction is refused
+    assert _train_sensing("navrl/RoughTerrain-v0", None, {}) == "local-ahead"
+    assert _train_sensing("navrl/Moose-v0", None, {}) == "lidar"
+    assert _train_sensing("navrl/LidarNav-v0", None, {"env": {"scenario": "lidar-15-down-10"}}) == "lidar-100-to-10"
+    assert _train_sensing("navrl/LidarNav-v0", "range-10", {"env": {"scenario": "range-15"}}) == "range-10"
+    with pytest.raises(ValueError, match=r"scenario 'lidar-15' senses 'lidar-100'; --sensing 'range-10' contradicts"):
+        _train_sensing("navrl/LidarNav-v0", "range-10", {"env": {"scenario": "lidar-15"}})
+    from navrl.agents.agent_file import export_agent
+
+    (tmp_path / "bare").mkdir()
+    (tmp_path / "bare" / "final_model.zip").write_bytes((run / "final_model.zip").read_bytes())
+    with pytest.raises(ValueError, match=r"is not a navrl train run folder \(it has no config.yaml\)"):
+        export_agent(tmp_path / "bare", "x", shipped, model="final")
+    with pytest.raises(ValueError, match=r"export model must be 'best' or 'final'; got 'last'"):
+        export_agent(run, "x", shipped, model="last")

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates results/moose-10x10 (issue 6): trains the learned policies, ships them, evaluates
+# Regenerates results/moose-10x10 (issue 6): trains the learned policies, ships them (navrl export), evaluates
 # every method on the moose-10x10 test set. Run from the repository root. Each training run
 # takes 3 to 6 minutes on the 2-core development machine.
 # The last command alone (navrl eval with the shipped agents) regenerates the table exactly.
@@ -32,10 +32,11 @@ if [[ ${ABLATIONS:-0} == 1 ]]; then  # the README's one-change-at-a-time runs (s
         --set env.shaping_weight=0.025 --out runs/moose-ppo-shaping
 fi
 
-py=.venv/bin/python
-$py results/moose-10x10/ship_agent.py runs/moose-a2c-paper/final_model.zip moose-a2c-paper
-$py results/moose-10x10/ship_agent.py runs/moose-ppo/final_model.zip moose-ppo
-$py results/moose-10x10/ship_agent.py runs/moose-ppo-no-curriculum/final_model.zip moose-ppo-no-curriculum
+# ship each run's last model (navrl export, the one shipping path), labelled with the policy spec
+# that reruns it, as the committed table prints it
+for run in moose-a2c-paper moose-ppo moose-ppo-no-curriculum; do
+    "$navrl" export "runs/$run" --name "$run" --model final --label "agent:$run"
+done
 
 "$navrl" eval --test-set moose-10x10 --policy greedy --policy a-star --policy agent:moose-a2c-paper \
     --policy agent:moose-ppo-no-curriculum --policy agent:moose-ppo --out results/moose-10x10

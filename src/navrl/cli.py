@@ -60,7 +60,16 @@ def main(argv: list[str] | None = None) -> int:
 
     tr = sub.add_parser("train", help="train an agent on the batched env (presets + overrides, checkpoints, resume)")
     tr.add_argument("--env", default="navrl/RoughTerrain-v0")
-    tr.add_argument("--sensing", default="local-ahead")
+    tr.add_argument(
+        "--sensing",
+        default=None,
+        help="sensing input (default: the env's own after its options; in a --scenario: the scenario's)",
+    )
+    tr.add_argument(
+        "--scenario",
+        default=None,
+        help="env scenario (LidarNav: no-obstacles, range-15, lidar-15, lidar-15-down-10); same as --set env.scenario=",
+    )
     tr.add_argument(
         "--algo", default="ppo", help="ppo, a2c, dqn, sac, recurrent-ppo, rainbow, rainbow-lstm, or a registered one"
     )
@@ -105,10 +114,22 @@ def main(argv: list[str] | None = None) -> int:
     terrain.add_argument("--cell-m", type=float, default=0.1)
     terrain.add_argument("--out", type=Path, default=Path("runs/terrain.png"))
 
-    export = sub.add_parser("export", help="copy a run's best agent, with its training record, under a name")
+    export = sub.add_parser(
+        "export",
+        help="ship a run's agent, with its training record, under a name (loads as agent:NAME)",
+        description="The one way agents are shipped: navrl export RUN --name NAME writes "
+        "src/navrl/agents/shipped/NAME.zip from the run's best_model.zip (or --model final).",
+    )
     export.add_argument("run", type=Path, help="run folder of navrl train")
     export.add_argument("--name", required=True, help="agent name (the file is NAME.zip)")
     export.add_argument("--out", type=Path, default=None, help="folder (default: the package's shipped agents)")
+    export.add_argument(
+        "--model",
+        choices=["best", "final"],
+        default="best",
+        help="best_model.zip (kept on the run's selection set) or final_model.zip (the last model)",
+    )
+    export.add_argument("--label", default=None, help="name recorded in the file, printed by tables (default NAME)")
 
     args = parser.parse_args(argv)
     try:
@@ -125,7 +146,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "export":
             from navrl.agents.agent_file import SHIPPED_DIR, export_agent
 
-            print(f"wrote {export_agent(args.run, args.name, args.out or SHIPPED_DIR)}")
+            path = export_agent(args.run, args.name, args.out or SHIPPED_DIR, model=args.model, label=args.label)
+            print(f"wrote {path}")
             return 0
         if args.command == "plot":
             from navrl.viz.curves import plot_runs
@@ -310,11 +332,34 @@ def _train(args: argparse.Namespace) -> int:
         for key in ("timesteps", "seed"):
             if getattr(args, key) is not None:
                 overrides[key] = getattr(args, key)
-        config = resolve_config(args.env, args.algo, args.sensing, overrides)
+        if args.scenario is not None:
+            overrides.setdefault("env", {})["scenario"] = args.scenario
+        config = resolve_config(args.env, args.algo, _train_sensing(args.env, args.sensing, overrides), overrides)
     print(yaml.safe_dump({"resolved config": asdict(config)}, sort_keys=False), end="")
     final = train(config, args.out, resume=args.resume, progress=not args.no_progress)
     print(f"agent: {final}  (evaluate with: navrl eval --policy agent:{final})")
     return 0
+
+
+def _train_sensing(env_id: str, sensing: str | None, overrides: dict[str, Any]) -> str:
+    """The sensing a run trains with: ``--sensing``, else the env's own under the given env options
+    (a scenario's, for LidarNav). A ``--sensing`` that contradicts the scenario is refused: the env
+    would silently replace the scenario's sensing by it."""
+    options = overrides.get("env", {})
+    if not isinstance(options, dict):
+        raise ValueError(f"env options must be key=value pairs (--set env.KEY=VALUE); got env={options!r}")
+    if sensing is not None and "scenario" not in options:
+        return sensing
+    if env_id not in navrl.ENV_IDS:
+        raise ValueError(f"unknown env {env_id!r}; known: {', '.join(navrl.ENV_IDS)}")
+    env: Any = navrl.make_vec(env_id, num_envs=1, **options)  # spaces only: no world is generated
+    own = str(env.config.sensing)  # every env's config dataclass carries its resolved sensing
+    if sensing is not None and sensing != own:
+        raise ValueError(
+            f"scenario {options['scenario']!r} senses {own!r}; --sensing {sensing!r} contradicts it "
+            "(leave --sensing out, or pick another scenario)"
+        )
+    return own
 
 
 def _testset(args: argparse.Namespace) -> int:

@@ -70,21 +70,38 @@ def save_agent(model: Any, path: str | Path, meta: dict[str, Any]) -> Path:
     return path
 
 
-def export_agent(run: str | Path, name: str, out_dir: str | Path = SHIPPED_DIR) -> Path:
-    """Copy a run's ``best_model.zip`` to ``out_dir/NAME.zip`` with its training record in the metadata.
+def export_agent(
+    run: str | Path,
+    name: str,
+    out_dir: str | Path = SHIPPED_DIR,
+    *,
+    model: str = "best",
+    label: str | None = None,
+) -> Path:
+    """Copy a run's ``best_model.zip`` (or ``final_model.zip``) to ``out_dir/NAME.zip`` with its training record.
 
     The record (``meta["training"]``): the run's resolved config, its steps, the wall time it took
-    (last ``time/elapsed_s`` of ``progress.csv``) and the best evaluation success. This is how the
-    agents in ``navrl/agents/shipped/`` were made (``navrl export RUN --name NAME``).
+    (last ``time/elapsed_s`` of ``progress.csv``) and the best evaluation success. This is the one
+    way agents are shipped into ``navrl/agents/shipped/`` (``navrl export RUN --name NAME``); they
+    then load as ``agent:NAME``.
+
+    :param model: ``"best"`` (the model kept on the run's selection set) or ``"final"`` (the
+        last one: runs shipped as they ended, e.g. a wall-clock budget without a validation set).
+    :param label: the name recorded in the file, which tables print (default ``name``).
     """
     import csv
 
     import yaml
 
     run = Path(run)
-    best = run / "best_model.zip"
-    if not best.is_file():
-        raise ValueError(f"{run} has no best_model.zip (was it trained with an evaluation test set?)")
+    if model not in ("best", "final"):
+        raise ValueError(f"export model must be 'best' or 'final'; got {model!r}")
+    source = run / f"{model}_model.zip"
+    if not source.is_file():
+        hint = " (was it trained with an evaluation set? --model final exports the last model)"
+        raise ValueError(f"{run} has no {source.name}{hint if model == 'best' else ''}")
+    if not (run / "config.yaml").is_file():
+        raise ValueError(f"{run} is not a navrl train run folder (it has no config.yaml)")
     if not name or not all(c.isalnum() or c in "-_" for c in name):
         raise ValueError(f"agent name must be letters, digits, '-' or '_'; got {name!r}")
     config = yaml.safe_load((run / "config.yaml").read_text())
@@ -92,16 +109,17 @@ def export_agent(run: str | Path, name: str, out_dir: str | Path = SHIPPED_DIR) 
         rows = list(csv.DictReader(f))
     evals = [float(r["eval/success_rate"]) for r in rows if r.get("eval/success_rate")]
     rows = [r for r in rows if r.get("time/elapsed_s")]
-    model, meta = load_model(best)
-    meta = {**meta, "name": name}
+    agent, meta = load_model(source)
+    meta = {**meta, "name": label or name}
     meta["training"] = {
         "config": config["config"],
         "git_commit": config.get("git_commit", "unknown"),
         "best_eval_success": max(evals) if evals else None,
         "steps": meta["timesteps"],
         "wall_s": float(rows[-1]["time/elapsed_s"]) if rows else None,
+        "model": model,
     }
-    return save_agent(model, Path(out_dir) / f"{name}.zip", meta)
+    return save_agent(agent, Path(out_dir) / f"{name}.zip", meta)
 
 
 def read_meta(path: str | Path) -> dict[str, Any]:

@@ -1,12 +1,10 @@
 # Hyper-parameter presets for navrl/LidarNav-v0 (issue 7, seed 002), per algorithm.
-# Train with: python -m navrl.agents.lidar_nav_train --algo sac --scenario lidar-15 --minutes 10 --out DIR
-# or with navrl train (below). GoalFrameFeatures (navrl.agents.lidar_features) computes the goal's
-# distance and bearing from the observation; without it SAC and PPO stayed below 10 % success in 1 M steps.
-# The scenario is chosen by sensing plus, for seed 002's "no obstacles" case, an env override:
-#   navrl train --env navrl/LidarNav-v0 --algo sac --sensing lidar-100            # lidar-15
-#   navrl train --env navrl/LidarNav-v0 --algo sac --sensing lidar-100-to-10      # lidar-15-down-10
-#   navrl train --env navrl/LidarNav-v0 --algo sac --sensing range-10             # range-15
-#   navrl train --env navrl/LidarNav-v0 --algo sac --sensing range-10 --set env.scenario=no-obstacles
+# Train with navrl train, the scenario by name (it sets the sensing), for a wall-clock budget:
+#   navrl train --env navrl/LidarNav-v0 --algo sac --scenario lidar-15 --timesteps 10000000 \
+#       --set max_minutes=10 --out DIR
+# (scenarios: no-obstacles, range-15, lidar-15, lidar-15-down-10; --scenario X is --set env.scenario=X).
+# GoalFrameFeatures (navrl.agents.lidar_features) computes the goal's distance and bearing from the
+# observation; without it SAC and PPO stayed below 10 % success in 1 M steps.
 # Seed 002 trained with SB3 defaults for 2 M steps; these are sized for 10 minutes on a 2-core CPU:
 # a batched env, small MLPs on one torch thread (DESIGN.md, "Speed facts"). Training adds a dense
 # progress term (2 per metre of approach; seed 002's 3.2.4 tried dense rewards): with the sparse
