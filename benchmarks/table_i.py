@@ -22,7 +22,7 @@ from navrl.core.io import atomic_write_json, atomic_write_text
 from navrl.eval.evaluate import evaluate
 from navrl.eval.report import seed000_table, write_report
 from navrl.eval.test_sets import load_test_set
-from navrl.planners.registry import make_planner
+from navrl.policies import make_policy
 
 COMMAND = "python benchmarks/table_i.py"
 GROUPS: tuple[tuple[str, str | None, int, tuple[tuple[str, str, int | None], ...]], ...] = (
@@ -85,14 +85,14 @@ def main(argv: list[str] | None = None) -> Path:
     baseline_pct = 0.0  # the success of the last baseline row: local-ahead reuses local-centered's
     for sensing, baseline, seed_baseline, agents in GROUPS:
         if baseline is not None:
-            policy, own = make_planner(baseline)
+            policy, own = make_policy(baseline)
             ev = evaluate(policy, test_set, sensing=own)
             evaluations.append(ev)
             row = seed000_table([ev])[0]
             baseline_pct = row["success_pct"]
             rows.append({**row, "spec": baseline, "kind": "baseline", "seed_pct": seed_baseline, "beats": ""})
         for agent, name, seed_pct in agents:
-            policy, own = make_planner(f"agent:{agent}")
+            policy, own = make_policy(f"agent:{agent}")
             assert own == sensing, (agent, own, sensing)
             ev = evaluate(policy, test_set, sensing=own)
             evaluations.append(ev)

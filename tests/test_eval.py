@@ -10,6 +10,7 @@ from navrl.eval.evaluate import evaluate
 from navrl.eval.report import seed000_table, seed003_table, write_report
 from navrl.eval.test_sets import DEFINITIONS, TestCase, TestSet, generate_test_set, load_test_set, shipped_path
 from navrl.planners import BearingOnly, RandomPolicy, make_planner, parse_spec
+from navrl.policies import make_policy
 
 SMALL = TestSet(
     name="small",
@@ -179,7 +180,7 @@ def test_committed_result_tables_regenerate(test_set):
     ts = load_test_set(test_set)
     for row in committed["seed000"]:
         spec = row["approach"].split(" (")[0]
-        policy, sensing = make_planner(spec)
+        policy, sensing = make_policy(spec)  # agent rows too
         fresh = seed000_table([evaluate(policy, ts, sensing=sensing)])[0]
         assert fresh["approach"] == row["approach"]
         for key in ("success_pct", "tip_over_pct", "off_map_pct", "timeout_pct", "stuck_pct"):

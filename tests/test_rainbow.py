@@ -15,6 +15,7 @@ from navrl.agents.algorithms import get_algorithm
 from navrl.agents.rainbow import Rainbow
 from navrl.agents.replay import PrioritizedNStepReplayBuffer, SumTree, project_distribution
 from navrl.agents.train import TrainConfig, resolve_config, train
+from navrl.eval.training import training_evaluator
 
 CARTPOLE: dict[str, Any] = {
     "learning_starts": 64,
@@ -168,10 +169,10 @@ def test_registered_and_trained_by_navrl_train_with_its_replay_buffer(tmp_path):
     }
     config = resolve_config("navrl/RoughTerrain-v0", "rainbow", "zero", overrides)
     assert config.hyperparams["n_step"] == 3 and config.hyperparams["v_max"] == 80.0
-    final = train(config, tmp_path / "run", progress=False)
+    final = train(config, tmp_path / "run", progress=False, evaluator=training_evaluator(config))
     assert (tmp_path / "run" / "checkpoints" / "last_replay_buffer.pkl").stat().st_size > 0
     longer = TrainConfig(**{**config.__dict__, "timesteps": 3072})
-    final = train(longer, tmp_path / "run", resume=True, progress=False)
+    final = train(longer, tmp_path / "run", resume=True, progress=False, evaluator=training_evaluator(longer))
     assert read_meta(final)["timesteps"] >= 3072
     agent = AgentPolicy(final)  # navrl's agent files load it through the registry
     assert isinstance(agent.model, Rainbow)

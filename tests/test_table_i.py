@@ -10,7 +10,7 @@ import pytest
 from navrl.eval.evaluate import evaluate
 from navrl.eval.report import seed000_table
 from navrl.eval.test_sets import load_test_set
-from navrl.planners.registry import make_planner
+from navrl.policies import make_policy
 
 TABLE = Path(__file__).parents[1] / "results" / "table-i" / "table_i.json"
 ROWS = json.loads(TABLE.read_text())["rows"] if TABLE.exists() else []
@@ -25,7 +25,7 @@ def test_the_table_is_committed_with_its_command():
 
 @pytest.mark.parametrize("row", ROWS, ids=[row["spec"] for row in ROWS])
 def test_each_row_regenerates(row):
-    policy, sensing = make_planner(row["spec"])
+    policy, sensing = make_policy(row["spec"])
     fresh = seed000_table([evaluate(policy, load_test_set("rough-terrain-100"), sensing=sensing)])[0]
     assert fresh["approach"] == row["approach"]
     for key in ("success_pct", "tip_over_pct", "off_map_pct", "timeout_pct", "stuck_pct"):

@@ -5,7 +5,7 @@ import json
 import pytest
 
 from navrl.agents.agent_file import SHIPPED_DIR, read_meta
-from navrl.agents.train import TrainConfig, _selection_name
+from navrl.agents.train import TrainConfig
 from navrl.cli import main
 from navrl.eval.test_sets import (
     DEFINITIONS,
@@ -18,6 +18,7 @@ from navrl.eval.test_sets import (
     selection_set,
     shipped_path,
 )
+from navrl.eval.training import selection_name
 
 
 def test_every_shipped_set_has_its_own_worlds_and_every_env_a_validation_set():
@@ -95,12 +96,12 @@ def test_cli_draws_a_set_and_never_overwrites_a_shipped_file(tmp_path, capsys):
 
 
 def test_training_selects_on_the_validation_set_unless_told_otherwise():
-    assert _selection_name(TrainConfig()) == "rough-terrain-val"
-    assert _selection_name(TrainConfig(env_id="navrl/Moose-v0", sensing="lidar-body")) == "moose-val"
-    assert _selection_name(TrainConfig(eval_test_set="")) == ""
+    assert selection_name(TrainConfig()) == "rough-terrain-val"
+    assert selection_name(TrainConfig(env_id="navrl/Moose-v0", sensing="lidar-body")) == "moose-val"
+    assert selection_name(TrainConfig(eval_test_set="")) == ""
     with pytest.raises(ValueError, match=r"'rough-terrain-100' is a test set: selecting the kept model on it"):
-        _selection_name(TrainConfig(eval_test_set="rough-terrain-100"))
-    assert _selection_name(TrainConfig(eval_test_set="rough-terrain-100", select_on_test=True)) == "rough-terrain-100"
+        selection_name(TrainConfig(eval_test_set="rough-terrain-100"))
+    assert selection_name(TrainConfig(eval_test_set="rough-terrain-100", select_on_test=True)) == "rough-terrain-100"
     with pytest.raises(ValueError, match=r"belongs to navrl/Moose-v0, not to navrl/RoughTerrain-v0"):
         selection_set("moose-val", "navrl/RoughTerrain-v0")
     with pytest.raises(ValueError, match=r"select_on_test must be true or false"):

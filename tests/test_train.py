@@ -16,6 +16,7 @@ from navrl.agents.agent_file import AgentPolicy, read_meta
 from navrl.agents.train import TrainConfig, _learning_rate, parse_overrides, resolve_config, train
 from navrl.eval.evaluate import evaluate
 from navrl.eval.test_sets import TestCase, TestSet
+from navrl.eval.training import training_evaluator
 
 FAST = {
     "num_envs": 32,
@@ -68,7 +69,7 @@ def test_presets_and_overrides():
 
 def test_train_writes_a_run_folder_and_an_agent_that_navrl_evaluates(tmp_path):
     config = resolve_config("navrl/RoughTerrain-v0", "ppo", "immediate", {**FAST, "timesteps": 4096})
-    final = train(config, tmp_path / "run", progress=False)
+    final = train(config, tmp_path / "run", progress=False, evaluator=training_evaluator(config))
     run = tmp_path / "run"
     saved = json.loads(json.dumps(__import__("yaml").safe_load((run / "config.yaml").read_text())))
     assert saved["config"]["timesteps"] == 4096 and saved["navrl_version"] and saved["git_commit"]
@@ -88,7 +89,7 @@ def test_train_writes_a_run_folder_and_an_agent_that_navrl_evaluates(tmp_path):
     with pytest.raises(ValueError, match=r"was trained for navrl/RoughTerrain-v0, not for navrl/Moose-v0"):
         agent.check_env("navrl/Moose-v0", env.single_observation_space)
     with pytest.raises(ValueError, match=r"already holds a run; resume it"):
-        train(config, run, progress=False)
+        train(config, run, progress=False, evaluator=training_evaluator(config))
 
 
 def test_corrupt_and_foreign_agent_files(tmp_path):
@@ -130,7 +131,7 @@ def test_sigkill_then_resume_loses_at_most_the_steps_since_the_last_checkpoint(t
     import yaml
 
     config = TrainConfig(**yaml.safe_load((run / "config.yaml").read_text())["config"])
-    final = train(config, run, resume=True, progress=False)
+    final = train(config, run, resume=True, progress=False, evaluator=training_evaluator(config))
     steps = [int(r["time/total_timesteps"]) for r in _rows(run)]
     assert steps == sorted(steps)  # the counter went on from the checkpoint: no reset to 0
     assert steps[0] < saved < steps[-1] and steps[-1] >= 30000
@@ -142,11 +143,11 @@ def test_sigkill_then_resume_loses_at_most_the_steps_since_the_last_checkpoint(t
 def test_dqn_checkpoints_its_replay_buffer_and_resumes(tmp_path):
     fast = {**FAST, "hyperparams": {"learning_starts": 256, "buffer_size": 5000, "batch_size": 64}}
     config = resolve_config("navrl/RoughTerrain-v0", "dqn", "zero", {**fast, "timesteps": 3000})
-    train(config, tmp_path / "run", progress=False)
+    train(config, tmp_path / "run", progress=False, evaluator=training_evaluator(config))
     buffer = tmp_path / "run" / "checkpoints" / "last_replay_buffer.pkl"
     assert buffer.exists() and buffer.stat().st_size > 0
     longer = TrainConfig(**{**config.__dict__, "timesteps": 5000})
-    final = train(longer, tmp_path / "run", resume=True, progress=False)
+    final = train(longer, tmp_path / "run", resume=True, progress=False, evaluator=training_evaluator(longer))
     assert read_meta(final)["timesteps"] >= 5000
     assert np.isfinite([float(r["time/total_timesteps"]) for r in _rows(tmp_path / "run")]).all()
 
@@ -173,7 +174,7 @@ def test_shipped_agents_load_by_name_and_match_their_env():
 
     import navrl
     from navrl.agents.agent_file import AgentPolicy, read_meta, resolve_agent, shipped_agents
-    from navrl.planners.registry import make_planner
+    from navrl.policies import make_policy
 
     shipped = shipped_agents()
     rough = ("ppo-zero", "ppo-immediate", "ppo-local-centered", "ppo-local-ahead")
@@ -182,7 +183,7 @@ def test_shipped_agents_load_by_name_and_match_their_env():
         assert path.stat().st_size < 2_000_000, f"{name} is not a small file"
         assert read_meta(path)["env_id"] in gym.registry
     for name in rough:
-        agent, sensing = make_planner(f"agent:{name}")
+        agent, sensing = make_policy(f"agent:{name}")
         assert isinstance(agent, AgentPolicy) and sensing == agent.meta["sensing"]
         env = navrl.make_vec("navrl/RoughTerrain-v0", num_envs=3, sensing=sensing)
         agent.check_env("navrl/RoughTerrain-v0", env.single_observation_space)
@@ -200,7 +201,7 @@ def test_a_wall_clock_budget_stops_training_and_still_saves(tmp_path):
         "zero",
         {**FAST, "timesteps": 10_000_000, "max_minutes": 1e-6, "eval_test_set": ""},
     )
-    final = train(config, tmp_path / "run", progress=False)
+    final = train(config, tmp_path / "run", progress=False, evaluator=training_evaluator(config))
     steps = read_meta(final)["timesteps"]
     assert 0 < steps < 10_000_000  # stopped at the first step past the budget, far short of the target
     assert json.loads((tmp_path / "run" / "checkpoints" / "last.json").read_text())["steps"] == steps
@@ -212,7 +213,7 @@ def test_export_copies_the_best_agent_with_its_training_record(tmp_path):
     from navrl.agents.agent_file import export_agent
 
     config = resolve_config("navrl/RoughTerrain-v0", "ppo", "zero", {**FAST, "timesteps": 4096})
-    train(config, tmp_path / "run", progress=False)
+    train(config, tmp_path / "run", progress=False, evaluator=training_evaluator(config))
     with pytest.raises(ValueError, match=r"agent name must be letters, digits, '-' or '_'; got 'a/b'"):
         export_agent(tmp_path / "run", "a/b", tmp_path / "shipped")
     with pytest.raises(ValueError, match=r"has no best_model.zip"):
@@ -228,7 +229,7 @@ def test_export_copies_the_best_agent_with_its_training_record(tmp_path):
 
 def test_recurrent_ppo_trains_evaluates_and_loads(tmp_path):
     config = resolve_config("navrl/RoughTerrain-v0", "recurrent-ppo", "zero", {**FAST, "timesteps": 2048})
-    final = train(config, tmp_path / "run", progress=False)
+    final = train(config, tmp_path / "run", progress=False, evaluator=training_evaluator(config))
     evals = [r["eval/success_rate"] for r in _rows(tmp_path / "run") if r["eval/success_rate"]]
     assert len(evals) == 1 and 0.0 <= float(evals[0]) <= 1.0  # the final evaluation ran, with recurrent state
     assert (tmp_path / "run" / "best_model.zip").is_file()
@@ -273,3 +274,52 @@ def test_navrl_train_takes_a_scenario_by_name_and_navrl_export_ships_the_final_m
         export_agent(tmp_path / "bare", "x", shipped, model="final")
     with pytest.raises(ValueError, match=r"export model must be 'best' or 'final'; got 'last'"):
         export_agent(run, "x", shipped, model="last")
+
+
+def test_the_trainer_evaluates_through_the_callback_it_is_given(tmp_path):
+    """agents.train imports nothing of navrl.eval: its evaluation is a callback (navrl train passes
+    navrl.eval.training's); a config with a selection set needs one, a config without takes none."""
+    from navrl.eval.training import SelectionEvaluator, selection_name
+
+    config = resolve_config("navrl/RoughTerrain-v0", "ppo", "zero", {**FAST, "timesteps": 2048, "eval_every": 1024})
+    with pytest.raises(ValueError, match=r"eval_test_set='auto' needs an evaluator: train\(config, out, evaluator="):
+        train(config, tmp_path / "refused", progress=False)
+    assert not (tmp_path / "refused").exists()  # refused before anything was written
+    without = TrainConfig(**{**config.__dict__, "eval_test_set": ""})
+    with pytest.raises(ValueError, match=r"an evaluator was given but TrainConfig.eval_test_set is ''"):
+        train(without, tmp_path / "refused", progress=False, evaluator=training_evaluator(config))
+    assert training_evaluator(without) is None and selection_name(without) == ""
+    evaluator = training_evaluator(config)
+    assert isinstance(evaluator, SelectionEvaluator) and evaluator.set_name == "rough-terrain-val"
+    calls: list[tuple[int, str]] = []
+
+    class Scripted:
+        """Scores 0.5, then 0.25, then 0.75: best_model.zip must follow the best one."""
+
+        set_name = "scripted-set"
+
+        def __call__(self, model, meta):
+            calls.append((model.num_timesteps, meta["sensing"]))
+            return (0.5, 0.25, 0.75)[len(calls) - 1]
+
+    train(config, tmp_path / "run", progress=False, evaluator=Scripted())
+    assert [sensing for _, sensing in calls] == ["zero"] * 3  # two periodic evaluations and the final one
+    evals = [float(r["eval/success_rate"]) for r in _rows(tmp_path / "run") if r["eval/success_rate"]]
+    assert evals == [0.5, 0.25, 0.75]
+    best = read_meta(tmp_path / "run" / "best_model.zip")
+    assert best["selected_on"] == "scripted-set" and best["timesteps"] == calls[-1][0]
+    assert read_meta(tmp_path / "run" / "final_model.zip")["selected_on"] == ""
+
+
+def test_planners_leave_agent_specs_to_the_policy_resolver():
+    from navrl.planners.registry import make_planner
+    from navrl.policies import make_policy
+
+    with pytest.raises(ValueError, match=r"names a trained agent, not a planner: resolve it with navrl.policies"):
+        make_planner("agent:ppo-zero")
+    agent, sensing = make_policy("agent:ppo-zero")
+    assert isinstance(agent, AgentPolicy) and sensing == "zero"
+    planner, sensing = make_policy("ego-graph:1")
+    assert planner.name == "ego-graph:1" and sensing == "immediate"
+    with pytest.raises(ValueError, match=r"is neither an agent file nor a shipped agent"):
+        make_policy("agent:no-such-agent")

@@ -244,10 +244,10 @@ def _run_evaluations(
     from navrl.eval.evaluate import evaluate
     from navrl.eval.report import print_tables, write_report
     from navrl.eval.test_sets import load_test_set
-    from navrl.planners.registry import make_planner
+    from navrl.policies import make_policy
 
     test_set = load_test_set(test_set_name)
-    planners = [make_planner(spec) for spec in specs]  # fail on a bad spec before any work
+    planners = [make_policy(spec) for spec in specs]  # fail on a bad spec before any work
     evaluations = []
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as bar:
         for (policy, own_sensing), spec in zip(planners, specs, strict=True):
@@ -321,6 +321,7 @@ def _train(args: argparse.Namespace) -> int:
     import yaml
 
     from navrl.agents.train import TrainConfig, parse_overrides, resolve_config, train
+    from navrl.eval.training import training_evaluator
 
     if args.resume:
         saved = args.out / "config.yaml"
@@ -336,7 +337,8 @@ def _train(args: argparse.Namespace) -> int:
             overrides.setdefault("env", {})["scenario"] = args.scenario
         config = resolve_config(args.env, args.algo, _train_sensing(args.env, args.sensing, overrides), overrides)
     print(yaml.safe_dump({"resolved config": asdict(config)}, sort_keys=False), end="")
-    final = train(config, args.out, resume=args.resume, progress=not args.no_progress)
+    evaluator = training_evaluator(config)  # a bad or test-set selection set fails here, before training
+    final = train(config, args.out, resume=args.resume, progress=not args.no_progress, evaluator=evaluator)
     print(f"agent: {final}  (evaluate with: navrl eval --policy agent:{final})")
     return 0
 

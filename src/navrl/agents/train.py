@@ -29,7 +29,7 @@ import time
 from dataclasses import asdict, dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import yaml
@@ -286,8 +286,9 @@ def _truncate_progress(path: Path, steps: int) -> None:
     atomic_write_text(path, "".join(",".join(r) + "\n" for r in keep))
 
 
-def _meta(config: TrainConfig, venv: Any, steps: int, name: str, *, selected: bool = False) -> dict[str, Any]:
-    """The agent file's record; ``selected``: the model was kept for its score on the selection set."""
+def _meta(config: TrainConfig, venv: Any, steps: int, name: str, *, selected_on: str = "") -> dict[str, Any]:
+    """The agent file's record; ``selected_on``: the set the model was kept for its score on. Other
+    agent files of a run (the final model, checkpoints) record ``""``: they were not chosen by a score."""
     return {
         "name": name,
         "env_id": config.env_id,
@@ -297,28 +298,54 @@ def _meta(config: TrainConfig, venv: Any, steps: int, name: str, *, selected: bo
         "env": config.env,
         "timesteps": steps,
         "git_commit": git_commit(),
-        "selected_on": _selection_name(config) if selected else "",
+        "selected_on": selected_on,
     }
 
 
-def _selection_name(config: TrainConfig) -> str:
-    """The name of the set ``best_model.zip`` is selected on (``""``: none). Other agent files of a
-    run (the final model, checkpoints) record ``selected_on: ""``: they were not chosen by a score."""
-    if not config.eval_test_set:
-        return ""
-    from navrl.eval.test_sets import selection_set
+class Evaluator(Protocol):
+    """The periodic and final evaluation of a run, handed to :func:`train` by its caller.
 
-    return selection_set(config.eval_test_set, config.env_id, allow_test=config.select_on_test).name
+    The trainer knows nothing of test sets (``agents`` sits below ``eval`` in the layers): ``navrl
+    train`` builds one from the run's config with :func:`navrl.eval.training.training_evaluator`,
+    which resolves ``eval_test_set`` (``"auto"``: the env's validation set) and refuses a test set
+    unless ``select_on_test`` — before any training.
+    """
+
+    @property
+    def set_name(self) -> str:
+        """The set the kept model (``best_model.zip``) is selected on, recorded as its ``selected_on``."""
+        ...
+
+    def __call__(self, model: Any, meta: dict[str, Any]) -> float:
+        """The success rate of ``model`` (``meta``: its agent-file record) on the selection set."""
+        ...
 
 
-def train(config: TrainConfig, out: str | Path, *, resume: bool = False, progress: bool = True) -> Path:
-    """Train (or resume) the run in folder ``out``; returns the path of the final agent file."""
+def train(
+    config: TrainConfig,
+    out: str | Path,
+    *,
+    resume: bool = False,
+    progress: bool = True,
+    evaluator: Evaluator | None = None,
+) -> Path:
+    """Train (or resume) the run in folder ``out``; returns the path of the final agent file.
+
+    ``evaluator`` runs the periodic and final evaluations (``best_model.zip`` is the best of them);
+    a config with an ``eval_test_set`` needs one (see :class:`Evaluator`), one without takes none.
+    """
     import torch
     from stable_baselines3.common.logger import Logger, TensorBoardOutputFormat
 
     out = Path(out)
     ckpt = out / "checkpoints" / "last.zip"
-    _selection_name(config)  # a bad or test-set selection set fails here, not after an hour of training
+    if config.eval_test_set and evaluator is None:
+        raise ValueError(
+            f"TrainConfig.eval_test_set={config.eval_test_set!r} needs an evaluator: train(config, out, "
+            "evaluator=navrl.eval.training.training_evaluator(config)), as navrl train passes; or set eval_test_set=''"
+        )
+    if not config.eval_test_set and evaluator is not None:
+        raise ValueError("an evaluator was given but TrainConfig.eval_test_set is '' (no evaluation): set one of them")
     torch.set_num_threads(config.torch_threads)
     if resume:
         if not ckpt.exists():
@@ -342,7 +369,7 @@ def train(config: TrainConfig, out: str | Path, *, resume: bool = False, progres
     record = {"config": asdict(config), "navrl_version": navrl.__version__, "git_commit": git_commit()}
     atomic_write_text(out / "config.yaml", yaml.safe_dump(record, sort_keys=False))
     model.set_logger(Logger(str(out), [_CSVWriter(out / "progress.csv"), TensorBoardOutputFormat(str(out / "tb"))]))
-    callback = _RunCallback(config, out, venv, progress=progress)
+    callback = _RunCallback(config, out, venv, evaluator, progress=progress)
     remaining = config.timesteps - model.num_timesteps
     if remaining > 0:
         model.learn(total_timesteps=remaining, callback=callback.sb3, reset_num_timesteps=False, progress_bar=False)
@@ -353,7 +380,9 @@ def train(config: TrainConfig, out: str | Path, *, resume: bool = False, progres
 class _RunCallback:
     """Progress bar, checkpoints, periodic evaluation with the best model kept, extra log keys."""
 
-    def __init__(self, config: TrainConfig, out: Path, venv: Any, *, progress: bool) -> None:
+    def __init__(
+        self, config: TrainConfig, out: Path, venv: Any, evaluator: Evaluator | None, *, progress: bool
+    ) -> None:
         from stable_baselines3.common.callbacks import BaseCallback
 
         parent = self
@@ -373,7 +402,7 @@ class _RunCallback:
                 parent.stop()
 
         self.sb3 = _Callback()
-        self.config, self.out, self.venv = config, out, venv
+        self.config, self.out, self.venv, self.evaluator = config, out, venv, evaluator
         self.show_progress = progress
         self.best = -math.inf
         self.t0 = time.perf_counter()
@@ -412,7 +441,7 @@ class _RunCallback:
         if model.num_timesteps >= self.next_checkpoint:
             self.checkpoint(model)
             self.next_checkpoint += self.config.checkpoint_every
-        if self.config.eval_every and self.config.eval_test_set and model.num_timesteps >= self.next_eval:
+        if self.config.eval_every and self.evaluator is not None and model.num_timesteps >= self.next_eval:
             self.evaluate(model)
             self.next_eval += self.config.eval_every
 
@@ -451,31 +480,21 @@ class _RunCallback:
         atomic_write_json(folder / "last.json", {"steps": int(model.num_timesteps)})
 
     def evaluate(self, model: Any) -> float:
-        from navrl.agents.agent_file import AgentPolicy
-        from navrl.eval.evaluate import evaluate
-        from navrl.eval.test_sets import selection_set
-
-        meta = _meta(self.config, self.venv, model.num_timesteps, f"{self.config.algo}-{self.config.sensing}")
-        policy = AgentPolicy.from_model(model, meta)
+        assert self.evaluator is not None
         c = self.config
-        test_set = selection_set(c.eval_test_set, c.env_id, allow_test=c.select_on_test)
-        result = evaluate(policy, test_set, sensing=c.sensing)
-        success = float(np.mean([r.success for r in result.records]))
+        success = float(self.evaluator(model, _meta(c, self.venv, model.num_timesteps, f"{c.algo}-{c.sensing}")))
         model.logger.record("eval/success_rate", success)
         if success > self.best:
             self.best = success
-            save_agent(
-                model,
-                self.out / "best_model.zip",
-                _meta(self.config, self.venv, model.num_timesteps, f"{self.config.algo}-{self.config.sensing}-best",
-                      selected=True),  # fmt: skip
-            )
+            name = f"{c.algo}-{c.sensing}-best"
+            meta = _meta(c, self.venv, model.num_timesteps, name, selected_on=self.evaluator.set_name)
+            save_agent(model, self.out / "best_model.zip", meta)
         return success
 
     def finish(self, model: Any) -> None:
         self.stop()
         self.checkpoint(model)
-        if self.config.eval_test_set:
+        if self.evaluator is not None:
             self.evaluate(model)
             model.logger.record("time/total_timesteps", model.num_timesteps)
             model.logger.dump(model.num_timesteps)
@@ -483,4 +502,4 @@ class _RunCallback:
         save_agent(model, self.out / "final_model.zip", _meta(self.config, self.venv, model.num_timesteps, name))
 
 
-__all__ = ["META_NAME", "TrainConfig", "parse_overrides", "resolve_config", "train"]
+__all__ = ["META_NAME", "Evaluator", "TrainConfig", "parse_overrides", "resolve_config", "train"]

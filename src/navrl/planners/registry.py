@@ -1,7 +1,8 @@
 """Planners by name, for the command line and policy specs: ``"ego-graph:5"``, ``"a-star"``.
 
 A spec is ``NAME`` or ``NAME:ARG``; the one argument a planner takes is named in its entry.
-``agent:PATH`` names a trained agent file instead, ``agent:NAME`` a shipped one (see :mod:`navrl.agents.agent_file`).
+Specs that may also name a trained agent (``agent:PATH``, ``agent:NAME``) are resolved one layer up,
+by :func:`navrl.policies.make_policy`: planners do not import agents.
 Each entry also names the sensing input the planner is the counterpart of (seed 000's pairing).
 """
 
@@ -57,16 +58,9 @@ def parse_spec(spec: str) -> tuple[str, int | None, str | None]:
 
 
 def make_planner(spec: str, seed: int = 0) -> tuple[Any, str]:
-    """The policy a spec names and the sensing to run it with.
-
-    ``agent:PATH`` loads a trained agent file, ``agent:NAME`` a shipped agent (it runs with the sensing it
-    was trained on).
-    """
+    """The planner a spec names and the sensing to run it with."""
     if spec.startswith("agent:"):
-        from navrl.agents.agent_file import AgentPolicy
-
-        agent = AgentPolicy(spec.removeprefix("agent:"))
-        return agent, agent.sensing
+        raise ValueError(f"{spec!r} names a trained agent, not a planner: resolve it with navrl.policies.make_policy")
     name, arg, sensing = parse_spec(spec)
     entry = PLANNERS[name]
     module, _, cls_name = entry.target.partition(":")
