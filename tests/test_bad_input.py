@@ -1,5 +1,7 @@
 """Bad configuration, actions and reset options fail early with a message naming what was wrong."""
 
+import re
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -99,3 +101,36 @@ def test_bad_constructor_arguments():
     env = RoughTerrainEnv(num_envs=2, **SMALL)
     with pytest.raises(ValueError, match=r"one seed per row \(2\); got 3"):
         env.reset(seed=[1, 2, 3])
+
+
+@pytest.mark.parametrize(
+    ("args", "pattern"),
+    [
+        (["train", "--env", "navrl/LidarNav-v0", "--scenario", "nowhere"], r"LidarNavEnv scenario must be one of"),
+        (["train", "--env", "navrl/Nope-v0", "--scenario", "x"], r"unknown env 'navrl/Nope-v0'; known: navrl/"),
+        (
+            ["train", "--env", "navrl/LidarNav-v0", "--scenario", "lidar-15", "--sensing", "range-10"],
+            r"scenario 'lidar-15' senses 'lidar-100'; --sensing 'range-10' contradicts it",
+        ),
+        (["train", "--sensing", "zero", "--set", "env=3"], r"env options must be key=value pairs"),
+        (
+            ["train", "--sensing", "zero", "--set", "eval_test_set=rough-terrain-100"],
+            r"evaluation set 'rough-terrain-100' is a test set",
+        ),
+    ],
+)
+def test_train_refuses_bad_input_before_training(args, pattern, tmp_path, capsys):
+    from navrl.cli import main
+
+    assert main([*args, "--no-progress", "--out", str(tmp_path / "run")]) == 2
+    assert re.search(pattern, capsys.readouterr().err)
+    assert not (tmp_path / "run").exists()  # nothing trained, nothing written
+
+
+def test_export_refuses_a_folder_that_is_not_a_run(tmp_path, capsys):
+    from navrl.cli import main
+
+    assert main(["export", str(tmp_path), "--name", "x", "--out", str(tmp_path / "shipped")]) == 2
+    assert "has no best_model.zip (was it trained with an evaluation set? --model final" in capsys.readouterr().err
+    assert main(["export", str(tmp_path), "--name", "x", "--model", "final"]) == 2
+    assert f"{tmp_path} has no final_model.zip" in capsys.readouterr().err
