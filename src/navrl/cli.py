@@ -7,9 +7,9 @@
   ``lidar-nav-100`` (``--out/lidar-nav-100``).
 - ``navrl eval``: policies on a test set, both seeds' tables, a report folder.
 - ``navrl testset generate|show NAME``: regenerate or describe a shipped test set.
-- ``navrl train``: train an agent (presets, overrides, checkpoints, ``--resume``); ``navrl plot``:
-  training curves of run folders; ``navrl export RUN --name NAME``: a run's best agent with its
-  training record (how the shipped agents were made).
+- ``navrl train``: train an agent (presets, overrides, a scenario by name, checkpoints, ``--resume``),
+  the one training path; ``navrl plot``: training curves of run folders; ``navrl export RUN --name
+  NAME``: a run's best (or ``--model final``) agent with its training record, the one shipping path.
 - ``navrl envs``: the table of registered environments.
 - ``navrl terrain``: generate a terrain, print its statistics and save its heatmap.
 """

@@ -303,13 +303,9 @@ def _meta(config: TrainConfig, venv: Any, steps: int, name: str, *, selected_on:
 
 
 class Evaluator(Protocol):
-    """The periodic and final evaluation of a run, handed to :func:`train` by its caller.
-
-    The trainer knows nothing of test sets (``agents`` sits below ``eval`` in the layers): ``navrl
-    train`` builds one from the run's config with :func:`navrl.eval.training.training_evaluator`,
-    which resolves ``eval_test_set`` (``"auto"``: the env's validation set) and refuses a test set
-    unless ``select_on_test`` — before any training.
-    """
+    """A run's periodic and final evaluation, handed to :func:`train`: the trainer knows no test sets
+    (``agents`` sits below ``eval``). ``navrl train`` passes :func:`navrl.eval.training.training_evaluator`'s,
+    which resolves ``eval_test_set`` and refuses a test set unless ``select_on_test``, before any training."""
 
     @property
     def set_name(self) -> str:
