@@ -1,4 +1,5 @@
-"""Every registered env id, in every sensing mode: Gymnasium and SB3 checks, pickle, determinism."""
+"""Every registered env id, in every sensing mode, and the recipe-only test env (``point_env.py``):
+Gymnasium and SB3 checks, pickle, determinism, the per-row seed rule, episode info and named observations."""
 
 import pickle
 import warnings
@@ -14,7 +15,11 @@ from navrl.core.single import SingleEnv
 from navrl.envs.registration import sensing_modes
 from navrl.envs.rough_terrain import SENSING, RoughTerrainEnv
 
-CASES = [(env_id, sensing) for env_id in navrl.ENV_IDS for sensing in sensing_modes(env_id)]
+POINT_ID = "navrl-test/PointNav-v0"
+if POINT_ID not in gym.registry:  # the <= 60-line env built from recipe parts only (tests/point_env.py)
+    gym.register(POINT_ID, "point_env:make_single", max_episode_steps=200, vector_entry_point="point_env:PointNavEnv")
+ALL_IDS = (*navrl.ENV_IDS, POINT_ID)
+CASES = [(env_id, sensing) for env_id in ALL_IDS for sensing in sensing_modes(env_id)]
 TIME_LIMITS = {"navrl/RoughTerrain-v0": 1500, "navrl/Moose-v0": 1500, "navrl/LidarNav-v0": 600}
 
 
@@ -156,3 +161,61 @@ def test_sb3_face_same_step_autoreset_with_terminal_observation():
     again = venv.reset()
     ref = navrl.make_vec("navrl/RoughTerrain-v0", num_envs=8, sensing="immediate", max_episode_steps=30)
     np.testing.assert_array_equal(again, ref.reset(seed=5)[0])
+
+
+def _batched(env_id, n, **kwargs):
+    return gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
+
+
+@pytest.mark.parametrize("env_id", ALL_IDS)
+def test_every_env_batch_row_i_is_a_single_env_seeded_s_plus_i(env_id):
+    """The per-row seed rule for every env, with short episodes so that rows end and restart."""
+    n, seed, steps = 3, 5, 90
+    batch = _batched(env_id, n, max_episode_steps=30)
+    singles = [SingleEnv(_batched(env_id, 1, max_episode_steps=30)) for _ in range(n)]
+    batch.single_action_space.seed(0)
+    actions = [[batch.single_action_space.sample() for _ in range(n)] for _ in range(steps)]
+    b_obs, _ = batch.reset(seed=seed)
+    s_obs = [env.reset(seed=seed + i)[0] for i, env in enumerate(singles)]
+    for t in range(steps):
+        for i in range(n):
+            _assert_same({k: v[i] for k, v in b_obs.items()} if isinstance(b_obs, dict) else b_obs[i], s_obs[i])
+        b_obs, b_r, b_term, b_trunc, b_info = batch.step(np.stack(actions[t]))
+        for i, env in enumerate(singles):
+            obs, r, term, trunc, info = env.step(actions[t][i])
+            assert (r, term, trunc) == (b_r[i], b_term[i], b_trunc[i]), (t, i)
+            if term or trunc:
+                _assert_same(b_info["final_obs"][i], obs)
+                assert b_info["final_info"]["outcome"][i] == info["outcome"]
+                obs, _ = env.reset()
+            s_obs[i] = obs
+
+
+@pytest.mark.parametrize("env_id", ALL_IDS)
+def test_every_env_declares_its_outcomes_metrics_and_named_observations(env_id):
+    """What evaluation reads: ``env.outcomes``, ``final_info``'s fixed keys plus ``metric_names``, and
+    ``observation_fields`` naming every observation column exactly once."""
+    env = _batched(env_id, 4, max_episode_steps=5)
+    assert env.outcomes[-1] == "timeout" and "success" in env.outcomes and len(set(env.outcomes)) == len(env.outcomes)
+    obs, _ = env.reset(seed=0)
+    env.single_action_space.seed(0)
+    info = {}
+    for _ in range(5):
+        obs, _, _, _, info = env.step(np.stack([env.single_action_space.sample() for _ in range(4)]))
+    final = info["final_info"]  # every row ends at the time limit (or before)
+    fixed = {"is_success", "outcome", "planned_distance_m", "travelled_distance_m", "final_pose"}
+    assert fixed | set(env.metric_names) | {"episode_return", "episode_length"} == {k for k in final if k[0] != "_"}
+    assert set(final["outcome"]) <= set(env.outcomes)
+    assert final["final_pose"].shape == (4, 3)
+    np.testing.assert_array_equal(final["is_success"], final["outcome"] == "success")
+    covered = {}
+    for name, where in env.observation_fields.items():
+        part = env.field(obs, name)
+        assert part.shape[0] == 4, name
+        if where.key is None or where.key == "state":
+            for c in range(*where.columns.indices(10_000)):
+                covered[c] = covered.get(c, 0) + 1
+    state = obs if not isinstance(obs, dict) else obs["state"]
+    assert covered == dict.fromkeys(range(state.shape[1]), 1)
+    with pytest.raises(KeyError, match="observes no 'nothing'"):
+        env.field(obs, "nothing")

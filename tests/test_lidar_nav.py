@@ -202,7 +202,7 @@ def test_reward_on_collision_and_its_terms():
     env.reset(seed=0, options={"world": 3})
     for ix0, iy0, _, iy1 in env.obstacles[0]:
         x, y = ix0 * 0.5 - 30 - 0.5, (iy0 + iy1) * 0.25 - 30
-        if env._free(np.array([0]), np.array([x]), np.array([y]))[0] and math.hypot(x, y) > 3:
+        if env.worlds.free(np.array([0]), np.array([x]), np.array([y]), env.robot.radius_m)[0] and math.hypot(x, y) > 3:
             break
     env.reset(seed=0, options={"world": 3, "start": (x, y, 0.0)})
     _, r, term, _, info = env.step(np.array([[1.0, 0.0]], np.float32))  # 0.3 m from the face: clear
@@ -217,7 +217,7 @@ def test_starts_keep_the_paddings_and_worlds_are_fixed_by_id():
     env.reset(seed=4)
     xy = env.pose[:, :2]
     assert np.all(np.abs(xy) <= 27.0) and np.all(np.hypot(*xy.T) >= 10.0)
-    assert env._free(env._rows, xy[:, 0].copy(), xy[:, 1].copy()).all()
+    assert env.worlds.free(np.arange(256), xy[:, 0].copy(), xy[:, 1].copy(), env.robot.radius_m).all()
     assert len(set(env.world_id.tolist())) == 256
     world = OccupancyWorldConfig()
     a, b = obstacle_cells(world, 12, (0.0, 0.0)), obstacle_cells(world, 12, (0.0, 0.0))

@@ -15,12 +15,14 @@ import math
 
 import numba as nb
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 TWO_PI = 2.0 * math.pi
+Floats = NDArray[np.float64] | float
+"""An angle or coordinate, or a batch of them."""
 
 
-def wrap_angle(a: ArrayLike) -> NDArray[np.float64]:
+def wrap_angle(a: Floats) -> NDArray[np.float64]:
     """Angles wrapped to ``[-pi, pi)`` [rad]."""
     return (np.asarray(a) + np.pi) % TWO_PI - np.pi
 
@@ -31,18 +33,18 @@ def wrap_angle_scalar(a: float) -> float:
     return (a + math.pi) % TWO_PI - math.pi
 
 
-def heading_to(x: ArrayLike, y: ArrayLike, tx: ArrayLike, ty: ArrayLike) -> NDArray[np.float64]:
+def heading_to(x: Floats, y: Floats, tx: Floats, ty: Floats) -> NDArray[np.float64]:
     """World-frame direction from (x, y) to the target (tx, ty) [rad], in ``[-pi, pi]``."""
-    return np.arctan2(np.subtract(ty, y), np.subtract(tx, x))
+    return np.arctan2(ty - y, tx - x)
 
 
-def bearing_to(x: ArrayLike, y: ArrayLike, yaw: ArrayLike, tx: ArrayLike, ty: ArrayLike) -> NDArray[np.float64]:
+def bearing_to(x: Floats, y: Floats, yaw: Floats, tx: Floats, ty: Floats) -> NDArray[np.float64]:
     """Angle from the heading ``yaw`` to the target (tx, ty) [rad] in ``[-pi, pi)``, positive = to the left."""
     return wrap_angle(heading_to(x, y, tx, ty) - yaw)
 
 
 def body_to_world(
-    x: ArrayLike, y: ArrayLike, yaw: ArrayLike, u: ArrayLike, v: ArrayLike
+    x: Floats, y: Floats, yaw: Floats, u: Floats, v: Floats
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """World (x, y) of the body-frame point (u forward, v left) of robots at (x, y, yaw)."""
     c, s = np.cos(yaw), np.sin(yaw)
@@ -50,15 +52,15 @@ def body_to_world(
 
 
 def world_to_body(
-    x: ArrayLike, y: ArrayLike, yaw: ArrayLike, px: ArrayLike, py: ArrayLike
+    x: Floats, y: Floats, yaw: Floats, px: Floats, py: Floats
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Body-frame (u forward, v left) of the world point (px, py) seen from robots at (x, y, yaw)."""
     c, s = np.cos(yaw), np.sin(yaw)
-    dx, dy = np.subtract(px, x), np.subtract(py, y)
+    dx, dy = px - x, py - y
     return c * dx + s * dy, -s * dx + c * dy
 
 
-def rotation_matrix(roll: ArrayLike, pitch: ArrayLike, yaw: ArrayLike) -> NDArray[np.float64]:
+def rotation_matrix(roll: Floats, pitch: Floats, yaw: Floats) -> NDArray[np.float64]:
     """``(..., 3, 3)`` body-to-world rotations ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (FLU body frame)."""
     cr, sr = np.cos(roll), np.sin(roll)
     cp, sp = np.cos(pitch), np.sin(pitch)

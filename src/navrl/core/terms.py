@@ -4,6 +4,9 @@ A :class:`RewardTerm` is ``weight * func(state, **params)`` where ``func`` is a 
 function of a :class:`TaskState` returning one value per robot. A task is a list of terms one
 can read, log per term (``info["reward_terms"]``) and change from a config.
 A :class:`TerminationTerm` maps the state to a boolean per robot and names the outcome it causes.
+The composed env (:mod:`navrl.core.composed`) evaluates terminations first, writes the outcome
+codes into the state, then the rewards, so a reward term may depend on how the step ended.
+The concrete terms of each seed live in :mod:`navrl.tasks`.
 """
 
 from __future__ import annotations
@@ -30,6 +33,29 @@ class TaskState:
     """Pitch after the step [rad]."""
     on_map: NDArray[np.bool_]
     """Whether the whole footprint is on the map."""
+    collided: NDArray[np.bool_] | None = None
+    """Whether the robot touches an obstacle of its world (worlds without obstacles: None)."""
+    elapsed: NDArray[np.int64] | None = None
+    """Steps taken in the episode, this one included."""
+    last_step: NDArray[np.bool_] | None = None
+    """This step reaches the step limit."""
+    planned_distance: NDArray[np.float64] | None = None
+    """Straight-line start-goal distance of the episode [m]."""
+    stuck: NDArray[np.bool_] | None = None
+    """Set by a stuck monitor (:mod:`navrl.tasks.monitors`) before the terminations."""
+    best_distance_prev: NDArray[np.float64] | None = None
+    """Smallest distance to the goal before this step (seed 003's d_min), set by a monitor."""
+    outcome: NDArray[np.int8] | None = None
+    """Outcome codes of this step (0 running, 1 + index of the termination term that fired),
+    written before the rewards are computed."""
+    outcome_names: tuple[str, ...] = ()
+    """Outcome names by code ("running" first)."""
+
+    def ended_as(self, name: str) -> NDArray[np.bool_]:
+        """Rows whose step ended with outcome ``name`` (after the terminations)."""
+        if self.outcome is None or name not in self.outcome_names:
+            raise ValueError(f"outcome {name!r} is unknown here; known: {self.outcome_names}")
+        return self.outcome == self.outcome_names.index(name)
 
 
 @dataclass(frozen=True)

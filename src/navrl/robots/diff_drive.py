@@ -29,11 +29,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
+import gymnasium as gym
 import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from navrl.core.composed import ComposedEnv, Robot, inside
 from navrl.core.config import check_range
 from navrl.core.geometry import wrap_angle_scalar
 from navrl.core.kernels import batch_kernel
@@ -162,3 +165,65 @@ def scaled_attitude(
         pitch = np.arctan(scale * np.tan(pitch))
         z = scale * z
     return roll, pitch, z
+
+
+class DiffDriveRobot(Robot):
+    """The skid-steer robot as a composed-env robot on :class:`~navrl.worlds.sources.TerrainWorlds`
+    (heights scaled by the world source's per-robot ``scale``); ``blocked`` (N,) counts the
+    sub-steps of the last action refused by the climb limit."""
+
+    def __init__(self, config: DiffDriveConfig) -> None:
+        self.config = config
+        self.radius_m = config.radius_m
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
+        self.blocked = np.zeros(0, np.int64)
+
+    def bind(self, env: ComposedEnv) -> None:
+        self.blocked = np.zeros(env.num_envs, np.int64)
+
+    def attitude(
+        self, env: ComposedEnv, rows: Any, x: NDArray[np.float64], y: NDArray[np.float64], yaw: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """(roll, pitch, z) of robots on the (scaled) worlds of ``rows`` (one row per pose) at (x, y, yaw)."""
+        worlds: Any = env.worlds
+        p = worlds.pool
+        world, scale = env.world[rows], worlds.scale[rows]
+        return scaled_attitude(p.stack, p.inv_cell, p.origin, world, scale, x, y, yaw, self.config)
+
+    def tilt_ok(
+        self, env: ComposedEnv, rows: Any, poses: NDArray[np.float64], max_tilt_deg: float
+    ) -> NDArray[np.bool_]:
+        """Whether the robot tilts less than ``max_tilt_deg`` at ``poses`` (x, y, yaw) on the worlds of ``rows``."""
+        roll, pitch, _ = self.attitude(env, rows, poses[:, 0], poses[:, 1], poses[:, 2])
+        limit = math.radians(max_tilt_deg)
+        return (np.abs(roll) < limit) & (np.abs(pitch) < limit)
+
+    def place(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
+        self.blocked[rows] = 0
+        pose, st = env.state.pose[rows], env.state
+        st.roll[rows], st.pitch[rows], st.z[rows] = self.attitude(env, rows, pose[:, 0], pose[:, 1], pose[:, 2])
+
+    def step(self, env: ComposedEnv, actions: NDArray[np.float32]) -> NDArray[np.bool_]:
+        v, st, worlds = self.config, env.state, env.worlds
+        p = worlds.pool  # type: ignore[attr-defined]
+        x, y, yaw = (np.ascontiguousarray(st.pose[:, k]) for k in range(3))
+        left = np.ascontiguousarray(actions[:, 0])
+        right = np.ascontiguousarray(actions[:, 1])
+        drive(p.stack, p.inv_cell, *p.origin, env.world, worlds.scale, x, y, yaw, left, right,  # type: ignore[attr-defined]
+              v.max_wheel_speed_mps, v.track_m, math.radians(v.climb_limit_deg), v.step_duration_s, int(v.substeps),
+              self.blocked)  # fmt: skip
+        st.pose = np.stack([x, y, yaw], axis=1)
+        st.roll, st.pitch, st.z = self.attitude(env, slice(None), x, y, yaw)
+        return inside(worlds.bounds_m, self.radius_m, x, y)
+
+    def planner_info(self, env: ComposedEnv) -> dict[str, Any]:
+        """``vehicle`` (:class:`DiffDriveConfig`), ``edge_m``, ``drive = "differential"`` (the action is
+        ``[v_left, v_right]``), ``dt`` [s], ``max_tilt_deg`` (the smaller tip-over limit)."""
+        v = self.config
+        return {
+            "edge_m": self.radius_m,
+            "vehicle": v,
+            "drive": "differential",
+            "dt": v.step_duration_s,
+            "max_tilt_deg": min(v.max_roll_deg, v.max_pitch_deg),
+        }

@@ -20,11 +20,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
+import gymnasium as gym
 import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from navrl.core.composed import ComposedEnv, Robot, inside
 from navrl.core.config import check_range
 from navrl.core.geometry import wrap_angle
 from navrl.core.kernels import batch_kernel
@@ -118,3 +121,85 @@ def attitude(
         pitch[m] = math.atan2(0.5 * (zrl + zrr - zfl - zfr), length)
         roll[m] = math.atan2(0.5 * (zfl + zrl - zfr - zrr), width)
         z[m] = 0.25 * (zfl + zfr + zrl + zrr)
+
+
+class GridYawRobot(Robot):
+    """The grid-yaw vehicle as a composed-env robot on :class:`~navrl.worlds.sources.TerrainWorlds`.
+
+    With ``lookahead_tilt_deg`` it also predicts, after every reset and step, the pose and
+    attitude each action would lead to (seed 000's one-step look-ahead) and whether that pose is
+    traversable (footprint on the map, ``|roll|, |pitch| < lookahead_tilt_deg``); the next step
+    then takes the predicted pose of the chosen action, the same numbers a fresh step computes.
+    """
+
+    def __init__(self, config: GridYawVehicleConfig, lookahead_tilt_deg: float | None = None) -> None:
+        self.config = config
+        self.radius_m = config.radius_m
+        self.action_space = gym.spaces.Discrete(3)
+        self.lookahead = lookahead_tilt_deg is not None
+        self._tilt_limit = math.radians(lookahead_tilt_deg or 0.0)
+        self.candidates = np.zeros((0, 3, 6))  # per action: x, y, yaw, roll, pitch, z
+        self.traversable = np.zeros((0, 3), np.float32)
+        """Whether forward, right, left lead to a traversable pose (1) or not (0), per robot."""
+
+    def bind(self, env: ComposedEnv) -> None:
+        self.candidates = np.zeros((env.num_envs, 3, 6))
+        self.traversable = np.zeros((env.num_envs, 3), np.float32)
+
+    def attitude(
+        self, env: ComposedEnv, rows: Any, x: NDArray[np.float64], y: NDArray[np.float64], yaw: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """(roll, pitch, z) of robots on the worlds of ``rows`` (one row per pose) at (x, y, yaw)."""
+        roll, pitch, z = np.empty(len(x)), np.empty(len(x)), np.empty(len(x))
+        p, v = env.worlds.pool, self.config  # type: ignore[attr-defined]
+        attitude(p.stack, p.inv_cell, *p.origin, env.world[rows], *(np.ascontiguousarray(a) for a in (x, y, yaw)),
+                 v.length_m, v.width_m, roll, pitch, z)  # fmt: skip
+        return roll, pitch, z
+
+    def tilt_ok(
+        self, env: ComposedEnv, rows: Any, poses: NDArray[np.float64], max_tilt_deg: float
+    ) -> NDArray[np.bool_]:
+        """Whether the robot tilts less than ``max_tilt_deg`` at ``poses`` (x, y, yaw) on the worlds of ``rows``."""
+        roll, pitch, _ = self.attitude(env, rows, poses[:, 0], poses[:, 1], poses[:, 2])
+        limit = math.radians(max_tilt_deg)
+        return (np.abs(roll) < limit) & (np.abs(pitch) < limit)
+
+    def place(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
+        pose, st = env.state.pose[rows], env.state
+        st.roll[rows], st.pitch[rows], st.z[rows] = self.attitude(env, rows, pose[:, 0], pose[:, 1], pose[:, 2])
+        if self.lookahead:
+            self._predict(env, rows)
+
+    def step(self, env: ComposedEnv, actions: NDArray[np.int64]) -> NDArray[np.bool_]:
+        st = env.state
+        if self.lookahead:  # the look-ahead already evaluated every action's next pose
+            chosen = np.take_along_axis(self.candidates, actions[:, None, None], axis=1)[:, 0]
+            st.pose = chosen[:, :3].copy()
+            st.roll, st.pitch, st.z = chosen[:, 3].copy(), chosen[:, 4].copy(), chosen[:, 5].copy()
+        else:
+            x, y, yaw = next_pose(self.config, st.pose[:, 0], st.pose[:, 1], st.pose[:, 2], actions)
+            st.pose = np.stack([x, y, yaw], axis=1)
+            st.roll, st.pitch, st.z = self.attitude(env, slice(None), x, y, yaw)
+        on_map = inside(env.worlds.bounds_m, self.radius_m, st.pose[:, 0], st.pose[:, 1])
+        if self.lookahead:
+            self._predict(env, None)
+        return on_map
+
+    def _predict(self, env: ComposedEnv, rows: NDArray[np.int64] | None) -> None:
+        sel = slice(None) if rows is None else rows
+        pose = env.state.pose[sel]
+        m = len(pose)
+        actions = np.broadcast_to(np.arange(3), (m, 3))
+        x, y, yaw = next_pose(self.config, pose[:, :1], pose[:, 1:2], pose[:, 2:3], actions)
+        per_pose = np.repeat(np.arange(env.num_envs) if rows is None else rows, 3)
+        roll, pitch, z = self.attitude(env, per_pose, x.ravel(), y.ravel(), yaw.ravel())
+        cand = np.stack([x.ravel(), y.ravel(), yaw.ravel(), roll, pitch, z], axis=1).reshape(m, 3, 6)
+        ok = inside(env.worlds.bounds_m, self.radius_m, cand[..., 0], cand[..., 1])
+        ok &= np.abs(cand[..., 3]) < self._tilt_limit
+        ok &= np.abs(cand[..., 4]) < self._tilt_limit
+        self.candidates[sel] = cand
+        self.traversable[sel] = ok
+
+    def planner_info(self, env: ComposedEnv) -> dict[str, Any]:
+        """``vehicle`` (:class:`GridYawVehicleConfig`); ``edge_m`` (the centre must stay this far inside the map)."""
+        return {"vehicle": self.config, "edge_m": self.radius_m}

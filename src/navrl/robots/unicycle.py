@@ -15,10 +15,13 @@ Eqs. 3.6-3.7 clip the position to the map shrunk by a padding; :func:`clip_to_bo
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
+from navrl.core.composed import ComposedEnv, Robot
 from navrl.core.config import check_interval, check_range
 from navrl.core.geometry import wrap_angle
 
@@ -73,3 +76,35 @@ def clip_to_bounds(
     cx = np.clip(x, x0 + padding, x1 - padding)
     cy = np.clip(y, y0 + padding, y1 - padding)
     return cx, cy, (cx == x) & (cy == y)
+
+
+class UnicycleRobot(Robot):
+    """The TurtleBot unicycle as a composed-env robot: actions ``[v, omega]``, the position clipped to
+    the world's bounds shrunk by the radius (eqs. 3.6-3.7; off the map when clipping was needed);
+    ``env.state.velocity`` holds the last command."""
+
+    def __init__(self, config: UnicycleConfig) -> None:
+        self.config = config
+        self.radius_m = config.radius_m
+        self.action_space = gym.spaces.Box(
+            np.array([config.linear_speed_mps[0], -config.max_angular_speed_radps], np.float32),
+            np.array([config.linear_speed_mps[1], config.max_angular_speed_radps], np.float32),
+            dtype=np.float32,
+        )
+
+    def place(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
+        env.state.velocity[rows] = 0.0
+
+    def step(self, env: ComposedEnv, actions: NDArray[np.float32]) -> NDArray[np.bool_]:
+        st = env.state
+        v = actions[:, 0].astype(np.float64)
+        omega = actions[:, 1].astype(np.float64)
+        x, y, theta = unicycle_step(st.pose[:, 0], st.pose[:, 1], st.pose[:, 2], v, omega, self.config.step_duration_s)
+        x, y, on_map = clip_to_bounds(x, y, env.worlds.bounds_m, self.radius_m)
+        st.pose = np.stack([x, y, theta], axis=1)
+        st.velocity = np.stack([v, omega], axis=1)
+        return on_map
+
+    def planner_info(self, env: ComposedEnv) -> dict[str, Any]:
+        """``vehicle`` (:class:`UnicycleConfig`); ``velocity`` (N, 2) the last command."""
+        return {"vehicle": self.config, "velocity": env.state.velocity}

@@ -14,10 +14,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import gymnasium as gym
 import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from navrl.core.composed import ComposedEnv, Sensor
 from navrl.core.config import check_choice, check_range
 from navrl.core.kernels import batch_kernel
 from navrl.worlds.terrain import bilinear_at
@@ -144,3 +146,59 @@ def sample_patch(
                 for j in range(v.shape[0]):
                     dz = flat[np.uint64(by + c * v[j]) * stride + np.uint64(bx - s * v[j])] - zm
                     row[j] = min(max(dz, -clip), clip)
+
+
+class ElevationPatchSensor(Sensor):
+    """The patch as the composed env's ``patch`` Dict entry, ``Box(-clip_m, clip_m, (1, cells, cells))``.
+
+    The batch's patch is handed out without a copy (4 MB at N = 1,024) and never written again:
+    every step samples into a new buffer, and a reset after the hand-out copies it first.
+    """
+
+    key = "patch"
+    fields = (("patch", 0),)
+
+    def __init__(self, config: ElevationPatchConfig) -> None:
+        self.config = config
+        self._u, self._v = config.body_offsets()
+        self.patch = np.zeros((0, 1, config.cells, config.cells), np.float32)
+        self._shared = False
+
+    def bind(self, env: ComposedEnv) -> None:
+        k = self.config.cells
+        self.patch = np.zeros((env.num_envs, 1, k, k), np.float32)
+
+    def space(self, env: ComposedEnv) -> gym.spaces.Box:
+        k, clip = self.config.cells, self.config.clip_m
+        return gym.spaces.Box(-clip, clip, (1, k, k), np.float32)
+
+    def reset(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
+        self._sample(env, rows)
+
+    def update(self, env: ComposedEnv) -> None:
+        self._sample(env, None)
+
+    def read(self, env: ComposedEnv, rows: NDArray[np.int64] | None) -> NDArray[np.float32]:
+        if rows is not None:
+            return self.patch[rows]
+        self._shared = True
+        return self.patch
+
+    def _sample(self, env: ComposedEnv, rows: NDArray[np.int64] | None) -> None:
+        sel = slice(None) if rows is None else rows
+        pose, world = env.pose[sel], env.world[sel]
+        c, k = self.config, self.config.cells
+        if rows is None:  # a new buffer each step: the last one was handed out as an observation
+            self.patch = np.empty_like(self.patch)
+            self._shared = False
+        elif self._shared:
+            self.patch = self.patch.copy()
+            self._shared = False
+        out = self.patch[:, 0] if rows is None else np.empty((len(pose), k, k), np.float32)
+        x, y, yaw = (np.ascontiguousarray(pose[:, column]) for column in range(3))
+        z = env.height[sel].copy()
+        p = env.worlds.pool  # type: ignore[attr-defined]
+        sample_patch(p.stack, p.inv_cell, *p.origin, world, x, y, yaw, z, self._u, self._v, c.clip_m,
+                     c.interpolation == "bilinear", out)  # fmt: skip
+        if rows is not None:
+            self.patch[rows, 0] = out

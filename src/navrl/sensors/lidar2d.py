@@ -22,11 +22,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from navrl.core.composed import ComposedEnv, Sensor
 from navrl.core.config import check_range
 from navrl.core.kernels import batch_kernel
 
@@ -191,3 +193,76 @@ def cast_rays(
                 continue
             t = _traverse(g, px, py, ct * cos_beam[j] - st * sin_beam[j], st * cos_beam[j] + ct * sin_beam[j], reach)
             out[k, j] = t * resolution if t >= 0.0 else NO_HIT
+
+
+class PlanarLidarSensor(Sensor):
+    """The 2D lidar as flat columns ``lidar`` (the down-sampled scan when asked) on
+    :class:`~navrl.worlds.sources.OccupancyWorlds`; ``ranges`` (N, num_beams) keeps the raw beams.
+
+    Only robots with an obstacle within range are cast (about half of them with 15 obstacles).
+    """
+
+    def __init__(self, config: Lidar2DConfig) -> None:
+        self.config = config
+        self.fields = (("lidar", config.outputs),)
+        self._factor = config.factor
+        angles = config.beam_angles()
+        self._cos_beam, self._sin_beam = np.cos(angles), np.sin(angles)
+        self.ranges = np.zeros((0, config.num_beams), np.float32)
+        """Raw lidar ranges of every beam [m] (-1: no hit), before any down-sampling."""
+        self.scan = np.zeros((0, config.outputs), np.float32)
+        """The observed scan (down-sampled when asked)."""
+        self._rows = np.zeros(0, np.int64)
+
+    def bind(self, env: ComposedEnv) -> None:
+        n, c = env.num_envs, self.config
+        self.ranges = np.zeros((n, c.num_beams), np.float32)
+        self.scan = np.zeros((n, c.outputs), np.float32)
+        self._rows = np.arange(n, dtype=np.int64)
+
+    def space(self, env: ComposedEnv) -> tuple[list[float], list[float]]:
+        return [-1.0] * self.config.outputs, [self.config.max_range_m] * self.config.outputs
+
+    def reset(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
+        self._sense(env, rows)
+
+    def update(self, env: ComposedEnv) -> None:
+        self._sense(env, None)
+
+    def fill(self, env: ComposedEnv, sel: Any, out: NDArray[np.float32]) -> None:
+        out[:] = self.scan[sel]
+
+    def _sense(self, env: ComposedEnv, rows: NDArray[np.int64] | None) -> None:
+        c, worlds = self.config, env.worlds
+        w = worlds.config  # type: ignore[attr-defined]
+        sel = self._rows if rows is None else rows
+        pose = env.pose[sel]
+        ranges = np.full((len(sel), c.num_beams), NO_HIT, np.float32)
+        near = np.flatnonzero(worlds.nearest_obstacle(sel, pose) <= c.max_range_m)  # type: ignore[attr-defined]
+        if near.size:
+            x, y, theta = (np.ascontiguousarray(pose[near, j]) for j in range(3))
+            out = np.empty((near.size, c.num_beams), np.float32)
+            cast_rays(worlds.grids, env.world[sel[near]], x, y, theta, self._cos_beam, self._sin_beam,  # type: ignore[attr-defined]
+                      c.max_range_m, *w.origin, w.resolution_m, out)  # fmt: skip
+            ranges[near] = out
+        if self._factor > 1:
+            scan = np.empty((len(sel), c.outputs), np.float32)
+            min_pool(ranges, self._factor, c.max_range_m, scan)
+        else:
+            scan = ranges
+        if rows is None:
+            self.ranges, self.scan = ranges, scan
+        else:
+            self.ranges[rows], self.scan[rows] = ranges, scan
+
+    def planner_info(self, env: ComposedEnv) -> dict[str, Any]:
+        """``lidar_angles`` (n,) direction of every observed value relative to the heading [rad];
+        ``lidar_columns`` (first, end) of the lidar in the observation; ``lidar_sector_rad`` the width a
+        down-sampled value covers (0 for raw beams); ``max_range_m``."""
+        c, columns = self.config, env.observation_fields["lidar"].columns
+        return {
+            "lidar_angles": c.output_angles(),
+            "lidar_columns": (columns.start, columns.stop),
+            "lidar_sector_rad": 2 * math.pi * self._factor / c.num_beams if self._factor > 1 else 0.0,
+            "max_range_m": c.max_range_m,
+        }

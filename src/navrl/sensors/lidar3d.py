@@ -20,12 +20,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from navrl.core.composed import ComposedEnv, Sensor
 from navrl.core.config import check_range
+from navrl.core.geometry import rotation_matrix
 from navrl.core.kernels import batch_kernel
 
 
@@ -244,8 +247,45 @@ def cast_lidar(
 
 def rotation(roll: float, pitch: float, yaw: float) -> NDArray[np.float64]:
     """Body-to-world rotation matrix Rz(yaw) Ry(pitch) Rx(roll) (for references and tests)."""
-    cr, sr, cp, sp, cy, sy = (f(a) for a in (roll, pitch, yaw) for f in (math.cos, math.sin))
-    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    return rz @ ry @ rx
+    return rotation_matrix(roll, pitch, yaw)
+
+
+class HeightmapLidarSensor(Sensor):
+    """The sparse 3D lidar as flat columns ``lidar`` (``beams`` readings, layer-major) on
+    :class:`~navrl.worlds.sources.TerrainWorlds`, cast at the robot's full pose after every reset and step."""
+
+    def __init__(self, config: Lidar3DConfig) -> None:
+        self.config = config
+        self.fields = (("lidar", config.beams),)
+        self._directions = config.directions()
+        self.readings = np.zeros((0, config.beams), np.float32)
+
+    def bind(self, env: ComposedEnv) -> None:
+        self.readings = np.zeros((env.num_envs, self.config.beams), np.float32)
+
+    def space(self, env: ComposedEnv) -> tuple[list[float], list[float]]:
+        c = self.config
+        return [min(0.0, c.no_hit_value)] * c.beams, [max(1.0, c.no_hit_value)] * c.beams
+
+    def reset(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
+        self.readings[rows] = self._cast(env, rows)
+
+    def update(self, env: ComposedEnv) -> None:
+        self.readings = self._cast(env, None)
+
+    def fill(self, env: ComposedEnv, sel: Any, out: NDArray[np.float32]) -> None:
+        out[:] = self.readings[sel]
+
+    def _cast(self, env: ComposedEnv, rows: NDArray[np.int64] | None) -> NDArray[np.float32]:
+        sel = slice(None) if rows is None else rows
+        c, worlds = self.config, env.worlds
+        p = worlds.pool  # type: ignore[attr-defined]
+        pose = env.pose[sel]
+        out = np.empty((len(pose), c.beams), np.float32)
+        cast_lidar(p.stack, p.inv_cell, *p.origin, np.ascontiguousarray(env.world[sel]),
+                   np.ascontiguousarray(worlds.scale[sel]),  # type: ignore[attr-defined]
+                   *(np.ascontiguousarray(pose[:, k]) for k in range(2)), np.ascontiguousarray(env.height[sel]),
+                   np.ascontiguousarray(env.roll[sel]), np.ascontiguousarray(env.pitch[sel]),
+                   np.ascontiguousarray(pose[:, 2]), self._directions, c.mount_height_m, c.max_range_m,
+                   c.no_hit_value, out)  # fmt: skip
+        return out

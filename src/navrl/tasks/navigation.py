@@ -61,3 +61,81 @@ def tipped_over(state: TaskState, max_tilt_deg: float) -> NDArray[np.bool_]:
 def off_map(state: TaskState) -> NDArray[np.bool_]:
     """Part of the footprint left the map."""
     return ~state.on_map
+
+
+def tilted_over(state: TaskState, max_roll_deg: float, max_pitch_deg: float) -> NDArray[np.bool_]:
+    """|roll| or |pitch| reached its own limit (seed 003's Moose: 35 and 40 deg)."""
+    return (np.abs(state.roll) >= math.radians(max_roll_deg)) | (np.abs(state.pitch) >= math.radians(max_pitch_deg))
+
+
+def tipped_or_off_map(state: TaskState, max_tilt_deg: float) -> NDArray[np.bool_]:
+    """A safety failure of seed 000: a tip-over or leaving the map."""
+    return tipped_over(state, max_tilt_deg) | off_map(state)
+
+
+def collided(state: TaskState) -> NDArray[np.bool_]:
+    """The robot touches an obstacle."""
+    assert state.collided is not None, "collided needs a world with obstacles"
+    return state.collided
+
+
+def out_of_bounds(state: TaskState) -> NDArray[np.bool_]:
+    """Left the map without colliding first (seed 002)."""
+    return ~state.on_map & ~collided(state)
+
+
+def reached_safely(state: TaskState, goal_tolerance: float) -> NDArray[np.bool_]:
+    """Within the goal radius, on the map and not colliding (seed 002)."""
+    return goal_reached(state, goal_tolerance) & state.on_map & ~collided(state)
+
+
+def timed_out(state: TaskState, goal_tolerance: float) -> NDArray[np.bool_]:
+    """The step that reaches the step limit, with no other outcome (seed 002's timeout penalty)."""
+    assert state.last_step is not None
+    return state.last_step & ~collided(state) & state.on_map & ~goal_reached(state, goal_tolerance)
+
+
+def every_step(state: TaskState) -> NDArray[np.float64]:
+    """1 per step (a step penalty's unit)."""
+    return np.ones_like(state.distance)
+
+
+def approach(state: TaskState) -> NDArray[np.float64]:
+    """Metres come closer to the goal in this step (negative when moving away): a potential difference."""
+    return state.distance_prev - state.distance
+
+
+def failed(state: TaskState) -> NDArray[np.bool_]:
+    """Ended by a failure outcome (any but success) or by the time limit."""
+    assert state.outcome is not None and state.last_step is not None
+    return ((state.outcome > 0) & ~state.ended_as("success")) | (state.last_step & (state.outcome == 0))
+
+
+def goal_time_bonus(state: TaskState, base: float, dt: float) -> NDArray[np.float64]:
+    """Seed 003 III-E goal reward ``base + d_start / T_total`` on success, else 0."""
+    assert state.planned_distance is not None and state.elapsed is not None
+    return np.where(state.ended_as("success"), base + state.planned_distance / (state.elapsed * dt), 0.0)
+
+
+def failure_penalty(state: TaskState, penalty: float) -> NDArray[np.float64]:
+    """Seed 003 III-E: ``-penalty`` when stuck, timed out, tipped over or off the map, else 0."""
+    return np.where(failed(state), -penalty, 0.0)
+
+
+def record_progress(state: TaskState, scale: float, dt: float) -> NDArray[np.float64]:
+    """Seed 003 III-E progress ``scale * (d_min - d_t) / dt`` when ``d_t`` beats the episode's best ``d_min``.
+
+    Paid only on steps that neither succeed nor fail (the failure case comes first in the seed).
+    Needs a :class:`~navrl.tasks.monitors.BestDistance` monitor.
+    """
+    best = state.best_distance_prev
+    assert best is not None, "record_progress needs the BestDistance monitor"
+    improved = state.distance < best
+    paid = improved & ~failed(state) & ~state.ended_as("success")
+    return np.where(paid, scale * (best - state.distance) / dt, 0.0)
+
+
+def stuck(state: TaskState) -> NDArray[np.bool_]:
+    """Set by a :class:`~navrl.tasks.monitors.StuckDetector`."""
+    assert state.stuck is not None, "stuck needs the StuckDetector monitor"
+    return state.stuck

@@ -1,0 +1,175 @@
+"""Proprioceptive and goal sensors of the composed env: columns of the flat ``state`` observation.
+
+Each declares its named columns (``fields``), their bounds (``space``) and fills its rows; the
+values are cast to float32 when written. Angles in radians, lengths in metres.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from navrl.core.composed import ComposedEnv, RowSel, Sensor
+from navrl.sensors.goal import goal_bearing
+
+Bounds = tuple[list[float], list[float]]
+
+
+class AttitudeSensor(Sensor):
+    """IMU: roll, pitch (and yaw with ``yaw=True``), bounds [-pi/2, pi/2] (yaw [-pi, pi])."""
+
+    def __init__(self, yaw: bool = False) -> None:
+        self.yaw = yaw
+        self.fields = (("roll", 1), ("pitch", 1), *((("yaw", 1),) if yaw else ()))
+
+    def space(self, env: ComposedEnv) -> Bounds:
+        half = np.pi / 2
+        return [-half, -half] + [-np.pi] * self.yaw, [half, half] + [np.pi] * self.yaw
+
+    def fill(self, env: ComposedEnv, sel: RowSel, out: NDArray[np.float32]) -> None:
+        out[:, 0] = env.roll[sel]
+        out[:, 1] = env.pitch[sel]
+        if self.yaw:
+            out[:, 2] = env.pose[sel, 2]
+
+
+class GoalBearingSensor(Sensor):
+    """The angle from the heading to the goal in [-pi, pi), positive to the left (seed 000's only goal input)."""
+
+    fields = (("goal_bearing", 1),)
+
+    def space(self, env: ComposedEnv) -> Bounds:
+        return [-np.pi], [np.pi]
+
+    def fill(self, env: ComposedEnv, sel: RowSel, out: NDArray[np.float32]) -> None:
+        pose, goal = env.pose[sel], env.goal[sel]
+        out[:, 0] = goal_bearing(pose[:, 0], pose[:, 1], pose[:, 2], goal[:, 0], goal[:, 1])
+
+
+class TraversabilitySensor(Sensor):
+    """Seed 000's one-step look-ahead: whether forward, right, left lead to a traversable pose, in {0, 1}.
+
+    Reads the predictions of a robot built with a look-ahead
+    (:class:`~navrl.robots.grid_yaw.GridYawRobot` with ``lookahead_tilt_deg``).
+    """
+
+    fields = (("traversable", 3),)
+
+    def bind(self, env: ComposedEnv) -> None:
+        if not getattr(env.robot, "lookahead", False):
+            raise ValueError("TraversabilitySensor needs a robot built with a look-ahead (lookahead_tilt_deg)")
+
+    def space(self, env: ComposedEnv) -> Bounds:
+        return [0.0] * 3, [1.0] * 3
+
+    def fill(self, env: ComposedEnv, sel: RowSel, out: NDArray[np.float32]) -> None:
+        out[:] = env.robot.traversable[sel]  # type: ignore[attr-defined]
+
+
+class PoseSensor(Sensor):
+    """Planar pose x, y [m] and heading [rad] in the world frame (seed 002), bounded by the map."""
+
+    fields = (("pose", 3),)
+
+    def space(self, env: ComposedEnv) -> Bounds:
+        x0, y0, x1, y1 = env.worlds.bounds_m
+        return [x0, y0, -math.pi], [x1, y1, math.pi]
+
+    def fill(self, env: ComposedEnv, sel: RowSel, out: NDArray[np.float32]) -> None:
+        out[:] = env.pose[sel]
+
+
+class CommandSensor(Sensor):
+    """The last command (odometry of a velocity-commanded robot), bounded by the action space."""
+
+    fields = (("command", 2),)
+
+    def space(self, env: ComposedEnv) -> Bounds:
+        a: Any = env.robot.action_space
+        return [float(v) for v in a.low], [float(v) for v in a.high]
+
+    def fill(self, env: ComposedEnv, sel: RowSel, out: NDArray[np.float32]) -> None:
+        out[:] = env.state.velocity[sel]
+
+
+class PositionSensor(Sensor):
+    """GPS: x, y in the map, z clipped to +-``z_bound_m`` [m] (seed 003)."""
+
+    fields = (("position", 3),)
+
+    def __init__(self, z_bound_m: float) -> None:
+        self.z_bound_m = z_bound_m
+
+    def space(self, env: ComposedEnv) -> Bounds:
+        x0, y0, x1, y1 = env.worlds.bounds_m
+        return [x0, y0, -self.z_bound_m], [x1, y1, self.z_bound_m]
+
+    def fill(self, env: ComposedEnv, sel: RowSel, out: NDArray[np.float32]) -> None:
+        pose = env.pose[sel]
+        out[:, 0] = pose[:, 0]
+        out[:, 1] = pose[:, 1]
+        out[:, 2] = np.clip(env.height[sel], -self.z_bound_m, self.z_bound_m)
+
+
+def _goal_height(env: ComposedEnv, rows: NDArray[np.int64]) -> NDArray[np.float64]:
+    """Height of the ground under the goal of ``rows`` (the robot's contact plane there, at its heading)."""
+    goal, pose = env.goal[rows], env.pose[rows]
+    return env.robot.attitude(env, rows, goal[:, 0], goal[:, 1], pose[:, 2])[2]  # type: ignore[attr-defined]
+
+
+class GoalPositionSensor(Sensor):
+    """The goal x, y, z in the world frame (seed 003 III-D-b), z clipped to +-``z_bound_m``."""
+
+    fields = (("goal_position", 3),)
+
+    def __init__(self, z_bound_m: float) -> None:
+        self.z_bound_m = z_bound_m
+        self.goal_z = np.zeros(0)
+
+    def bind(self, env: ComposedEnv) -> None:
+        self.goal_z = np.zeros(env.num_envs)
+
+    def reset(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
+        self.goal_z[rows] = _goal_height(env, rows)
+
+    def space(self, env: ComposedEnv) -> Bounds:
+        x0, y0, x1, y1 = env.worlds.bounds_m
+        return [x0, y0, -self.z_bound_m], [x1, y1, self.z_bound_m]
+
+    def fill(self, env: ComposedEnv, sel: RowSel, out: NDArray[np.float32]) -> None:
+        goal = env.goal[sel]
+        out[:, 0] = goal[:, 0]
+        out[:, 1] = goal[:, 1]
+        out[:, 2] = np.clip(self.goal_z[sel], -self.z_bound_m, self.z_bound_m)
+
+
+class GoalInBodySensor(Sensor):
+    """The goal relative to the robot: cos, sin of its bearing; min(distance, ``distance_norm_m``) /
+    ``distance_norm_m`` in [0, 1]; climb (goal z - z) / max(distance, 1 m) clipped to [-1, 1]."""
+
+    fields = (("goal_direction", 2), ("goal_distance", 1), ("goal_climb", 1))
+
+    def __init__(self, distance_norm_m: float) -> None:
+        self.distance_norm_m = distance_norm_m
+        self.goal_z = np.zeros(0)
+
+    def bind(self, env: ComposedEnv) -> None:
+        self.goal_z = np.zeros(env.num_envs)
+
+    def reset(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
+        self.goal_z[rows] = _goal_height(env, rows)
+
+    def space(self, env: ComposedEnv) -> Bounds:
+        return [-1.0, -1.0, 0.0, -1.0], [1.0, 1.0, 1.0, 1.0]
+
+    def fill(self, env: ComposedEnv, sel: RowSel, out: NDArray[np.float32]) -> None:
+        pose, goal = env.pose[sel], env.goal[sel]
+        bearing = goal_bearing(pose[:, 0], pose[:, 1], pose[:, 2], goal[:, 0], goal[:, 1])
+        d = env.distance[sel]
+        out[:, 0] = np.cos(bearing)
+        out[:, 1] = np.sin(bearing)
+        out[:, 2] = np.minimum(d, self.distance_norm_m) / self.distance_norm_m
+        out[:, 3] = np.clip((self.goal_z[sel] - env.height[sel]) / np.maximum(d, 1.0), -1.0, 1.0)
