@@ -83,7 +83,8 @@ def test_cli_draws_a_set_and_never_overwrites_a_shipped_file(tmp_path, capsys):
     args = ["testset", "generate", "--like", "rough-terrain-100", "--world-seed", "4", "--case-seed", "5"]
     assert main([*args, "--worlds", "2", "--cases-per-world", "3", "--out", str(out)]) == 0
     ts = load_test_set(out)
-    assert len(ts.cases) == 6 and ts.command.startswith("navrl testset generate --like rough-terrain-100 --world-seed 4")
+    assert len(ts.cases) == 6
+    assert ts.command.startswith("navrl testset generate --like rough-terrain-100 --world-seed 4")
     assert ts == draw_test_set("rough-terrain-100", world_seed=4, case_seed=5, worlds=2, cases_per_world=3,
                                command=ts.command)  # fmt: skip
     assert main(["testset", "generate", "rough-terrain-100"]) == 2
@@ -119,9 +120,9 @@ SELECTED_ON_THEIR_TEST_SET = {
     "rainbow-lstm-local-centered-no-attention", "rainbow-lstm-zero", "rainbow-lstm-zero-no-attention",
 }  # fmt: skip
 FINAL_MODELS = {  # shipped as the last model of their run: not selected on any set
-    "moose-a2c-paper", "moose-ppo", "moose-ppo-no-curriculum", "lidar-nav-ppo-lidar-15", "lidar-nav-ppo-lidar-15-down-10",
-    "lidar-nav-ppo-no-obstacles", "lidar-nav-ppo-range-15", "lidar-nav-sac-lidar-15", "lidar-nav-sac-lidar-15-down-10",
-    "lidar-nav-sac-no-obstacles", "lidar-nav-sac-range-15",
+    "moose-a2c-paper", "moose-ppo", "moose-ppo-no-curriculum", "lidar-nav-ppo-lidar-15",
+    "lidar-nav-ppo-lidar-15-down-10", "lidar-nav-ppo-no-obstacles", "lidar-nav-ppo-range-15",
+    "lidar-nav-sac-lidar-15", "lidar-nav-sac-lidar-15-down-10", "lidar-nav-sac-no-obstacles", "lidar-nav-sac-range-15",
 }  # fmt: skip
 
 
@@ -138,3 +139,16 @@ def test_no_shipped_agent_was_selected_on_a_set_its_table_reports(path):
     if meta["selected_on"]:
         assert meta["selected_on"] not in REPORTED_ON
         assert load_test_set(meta["selected_on"]).purpose == "validation"
+
+
+def test_a_resumed_run_keeps_the_best_score_it_had(tmp_path, monkeypatch):
+    import navrl.agents.agent_file as agent_file
+    from navrl.agents.train import _best_so_far
+
+    assert _best_so_far(tmp_path) == float("-inf")
+    (tmp_path / "best_model.zip").write_bytes(b"")  # an old file without the score: progress.csv decides
+    (tmp_path / "progress.csv").write_text("time/total_timesteps,eval/success_rate\n10,\n20,0.5\n30,0.75\n40,0.6\n")
+    monkeypatch.setattr(agent_file, "read_meta", lambda path: {})
+    assert _best_so_far(tmp_path) == 0.75
+    monkeypatch.setattr(agent_file, "read_meta", lambda path: {"selection_success": 0.9})
+    assert _best_so_far(tmp_path) == 0.9

@@ -372,10 +372,12 @@ def _testset(args: argparse.Namespace) -> int:
         if args.name is None:
             raise ValueError("navrl testset show needs a test-set name or file")
         ts = load_test_set(args.name)
-        print(f"{ts.name} ({ts.purpose}): {len(ts.cases)} cases on {len(ts.worlds)} worlds of {ts.env_id}; {ts.description}")
+        print(f"{ts.name} ({ts.purpose}): {len(ts.cases)} cases on {len(ts.worlds)} worlds of {ts.env_id}")
+        print(ts.description)
         print(f"env options: {json.dumps(ts.env_options)}; regenerate: {ts.command}")
         return 0
-    drawing = any(v is not None for v in (args.like, args.world_seed, args.case_seed, args.worlds, args.cases_per_world))
+    drawn = (args.like, args.world_seed, args.case_seed, args.worlds, args.cases_per_world)
+    drawing = any(v is not None for v in drawn)
     if args.name is not None and args.like is not None:
         raise ValueError("give either a shipped set's NAME (regenerate it) or --like NAME (draw a new one), not both")
     if drawing:

@@ -373,6 +373,25 @@ def train(
     return out / "final_model.zip"
 
 
+def _best_so_far(out: Path) -> float:
+    """The selection score of the run's ``best_model.zip`` (-inf when there is none yet).
+
+    Agent files before ``selection_success`` was recorded: the best ``eval/success_rate`` of
+    ``progress.csv``, which is what kept them.
+    """
+    best = out / "best_model.zip"
+    if not best.exists():
+        return -math.inf
+    from navrl.agents.agent_file import read_meta
+
+    recorded = read_meta(best).get("selection_success")
+    if recorded is not None:
+        return float(recorded)
+    with (out / "progress.csv").open() as f:
+        scores = [float(row["eval/success_rate"]) for row in csv.DictReader(f) if row.get("eval/success_rate")]
+    return max(scores, default=-math.inf)
+
+
 class _RunCallback:
     """Progress bar, checkpoints, periodic evaluation with the best model kept, extra log keys."""
 
@@ -411,6 +430,7 @@ class _RunCallback:
     def start(self, model: Any) -> None:
         every = self.config.checkpoint_every
         self.start_steps = model.num_timesteps
+        self.best = _best_so_far(self.out) if model.num_timesteps else -math.inf  # a resumed run keeps its best
         self.next_checkpoint = (model.num_timesteps // every + 1) * every
         if self.config.eval_every:
             self.next_eval = (model.num_timesteps // self.config.eval_every + 1) * self.config.eval_every
@@ -484,7 +504,7 @@ class _RunCallback:
             self.best = success
             name = f"{c.algo}-{c.sensing}-best"
             meta = _meta(c, self.venv, model.num_timesteps, name, selected_on=self.evaluator.set_name)
-            save_agent(model, self.out / "best_model.zip", meta)
+            save_agent(model, self.out / "best_model.zip", {**meta, "selection_success": success})
         return success
 
     def finish(self, model: Any) -> None:
