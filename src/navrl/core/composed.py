@@ -130,6 +130,7 @@ class ComposedEnv(BatchedEnv):
         max_episode_steps: int,
         render_mode: str | None = None,
     ) -> None:
+        _check_recipe(recipe)
         self.config = config
         self.recipe = recipe
         self.worlds, self.robot, self.sensors = recipe.worlds, recipe.robot, list(recipe.sensors)
@@ -139,10 +140,9 @@ class ComposedEnv(BatchedEnv):
         self._outcome_array = np.array(self.outcome_names, dtype=f"<U{max(map(len, self.outcome_names))}")
         self._flat = [s for s in self.sensors if s.key is None]
         self._keyed = [s for s in self.sensors if s.key is not None]
-        n = int(num_envs) if isinstance(num_envs, int | np.integer) and num_envs >= 1 else 1
-        self.num_envs = n  # parts may size their buffers in bind(); BatchedEnv validates num_envs
         space, self.observation_fields = self._observation_layout()
         super().__init__(num_envs, space, recipe.robot.action_space, max_episode_steps, render_mode)
+        n = self.num_envs
         self.state = RobotState.zeros(n, _command_dims(recipe.robot.action_space))
         self.goal = np.zeros((n, 2))
         self.distance = np.zeros(n)
@@ -338,7 +338,8 @@ class ComposedEnv(BatchedEnv):
         """Privileged state for classical planners (arrays over all rows; views, do not modify).
 
         Core keys: ``pose`` (N, 3) x, y, yaw; ``goal`` (N, 2); ``roll``, ``pitch`` (N,) [rad];
-        ``new_episode`` (N,) rows whose episode began since the last step; ``goal_tolerance_m``.
+        ``new_episode`` (N,) rows whose episode began since the last step; ``goal_tolerance_m``;
+        ``observation_fields`` (name -> :class:`ObsField`: where each named entry of the observation is).
         The world, robot and sensors add theirs (each env's docstring lists them); what a planner
         may use of it is its own contract, stated in its docstring.
         """
@@ -348,6 +349,7 @@ class ComposedEnv(BatchedEnv):
             "roll": self.roll,
             "pitch": self.pitch,
             "new_episode": self.elapsed == 0,
+            "observation_fields": self.observation_fields,
         }
         info.update(self.worlds.planner_info(self))
         info.update(self.robot.planner_info(self))
@@ -361,6 +363,36 @@ class ComposedEnv(BatchedEnv):
         if row == self.render_row and self._trail:
             return np.asarray(self._trail)
         return self.pose[row : row + 1, :2]
+
+
+def _check_recipe(r: Recipe) -> None:
+    """Fail early, naming the part, when a recipe is not made of parts (config validation of the core)."""
+    single: tuple[tuple[str, object, type], ...] = (
+        ("worlds", r.worlds, WorldSource),
+        ("robot", r.robot, Robot),
+        ("spawner", r.spawner, Spawner),
+    )
+    for name, part, base in single:
+        if not isinstance(part, base):
+            raise TypeError(f"Recipe.{name} must be a {base.__name__}; got {part!r}")
+    many: tuple[tuple[str, Sequence[object], type], ...] = (
+        ("sensors", r.sensors, Sensor),
+        ("monitors", r.monitors, Monitor),
+    )
+    for name, parts, base in many:
+        bad = [p for p in parts if not isinstance(p, base)]
+        if bad:
+            raise TypeError(f"Recipe.{name} must hold {base.__name__}s; got {bad[0]!r}")
+    if not r.sensors:
+        raise ValueError("Recipe.sensors is empty: an env must observe something")
+    names = [t.name for t in r.terminations]
+    if len(set(names)) != len(names) or {"running", "timeout"} & set(names):
+        raise ValueError(
+            f"Recipe.terminations need distinct outcome names other than 'running' and 'timeout'; got {names}"
+        )
+    fields = [f for s in r.sensors for f, _ in s.fields] + [str(s.key) for s in r.sensors if s.key is not None]
+    if len(set(fields)) != len(fields):
+        raise ValueError(f"Recipe.sensors declare an observation field twice: {fields}")
 
 
 def row_options(options: dict[str, Any], n: int) -> dict[str, NDArray[Any]]:

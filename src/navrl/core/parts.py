@@ -9,6 +9,7 @@ allocates its per-row buffers, once the batch size is known. Parts are plain pic
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, NamedTuple
 
@@ -105,6 +106,20 @@ class Robot(Part):
     def step(self, env: ComposedEnv, actions: NDArray[Any]) -> NDArray[np.bool_]:
         """Advance every row by one action; return whether each is still on the map."""
         raise NotImplementedError
+
+    def attitude(
+        self, env: ComposedEnv, rows: RowSel, x: NDArray[np.float64], y: NDArray[np.float64], yaw: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """(roll, pitch, z) the robot would have at (x, y, yaw) on the worlds of ``rows`` (one row per pose)."""
+        raise NotImplementedError(f"{type(self).__name__} has no attitude model")
+
+    def tilt_ok(
+        self, env: ComposedEnv, rows: RowSel, poses: NDArray[np.float64], max_tilt_deg: float
+    ) -> NDArray[np.bool_]:
+        """Whether the robot tilts less than ``max_tilt_deg`` at ``poses`` (x, y, yaw) on the worlds of ``rows``."""
+        roll, pitch, _ = self.attitude(env, rows, poses[:, 0], poses[:, 1], poses[:, 2])
+        limit = math.radians(max_tilt_deg)
+        return (np.abs(roll) < limit) & (np.abs(pitch) < limit)
 
 
 class Sensor(Part):

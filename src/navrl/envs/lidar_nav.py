@@ -108,10 +108,8 @@ SCENARIOS: dict[str, dict[str, Any]] = {
     "lidar-15-down-10": {"sensing": "lidar-100-to-10", "world": {"obstacles": 15}},
 }
 """Seed 002's four scenarios (4.1.1) as field overrides."""
-OUTCOMES = ("running", "collision", "out_of_bounds", "success", "timeout")
-"""Outcome names by code: termination terms 1..3 in priority order, then the time limit."""
-STATE_COLUMNS = 5
-"""Observation columns before the lidar: x, y, theta, v, omega (``env.observation_fields`` names them)."""
+STATE_COLUMNS = sum(width for sensor in (PoseSensor, CommandSensor) for _, width in sensor.fields)
+"""Observation columns before the lidar: ``pose`` x, y, theta and ``command`` v, omega (5)."""
 
 
 @dataclass(frozen=True)

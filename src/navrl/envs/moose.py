@@ -99,7 +99,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.composed import ComposedEnv, Recipe, Sensor
-from navrl.core.config import build, check_choice, check_interval, check_range, replace
+from navrl.core.config import build, check_choice, check_range, replace
 from navrl.core.single import SingleEnv
 from navrl.core.terms import RewardTerm, TaskState, TerminationTerm
 from navrl.robots.diff_drive import DiffDriveConfig, DiffDriveRobot
@@ -108,7 +108,7 @@ from navrl.sensors.state import AttitudeSensor, GoalInBodySensor, GoalPositionSe
 from navrl.tasks import navigation as nav
 from navrl.tasks.curriculum import Curriculum, CurriculumConfig
 from navrl.tasks.monitors import STUCK_MODES, BestDistance, StuckDetector
-from navrl.tasks.spawn import StartGoalSpawner
+from navrl.tasks.spawn import StartGoalSpawner, check_start_goal_config
 from navrl.worlds.generators import PerlinConfig, TerrainConfig
 from navrl.worlds.pool import WorldPoolConfig
 from navrl.worlds.sources import TerrainWorlds
@@ -117,8 +117,6 @@ from navrl.worlds.terrain import Terrain
 __all__ = ["SENSING", "STUCK_MODES", "CurriculumConfig", "MooseConfig", "MooseEnv", "make_single", "moose_terrain"]
 
 SENSING = ("lidar", "zero", "lidar-body", "zero-body")
-OUTCOMES = ("running", "off_map", "tip_over", "success", "stuck", "timeout")
-"""Outcome names by code, in priority order (a failure beats success in the same step)."""
 _DISTANCE_NORM_M = 100.0
 _Z_BOUND_M = 1000.0  # heights are clipped to +-this in observations (terrains stay far inside)
 
@@ -188,14 +186,8 @@ class MooseConfig:
             if not isinstance(getattr(self, sub), cls):
                 raise ValueError(f"{name}.{sub} must be a {cls.__name__}; got {getattr(self, sub)!r}")
         size = self.terrain.size_m
-        check_range(f"{name}.edge_margin_m", self.edge_margin_m, self.vehicle.radius_m, 0.5 * size, high_open=True)
-        check_range(f"{name}.goal_tolerance_m", self.goal_tolerance_m, 0.0, size, low_open=True)
-        check_interval(f"{name}.goal_distance_m", self.goal_distance_m, self.goal_tolerance_m, size)
-        if self.goal_distance_m[0] <= self.goal_tolerance_m:
-            raise ValueError(
-                f"{name}.goal_distance_m must start beyond goal_tolerance_m ({self.goal_tolerance_m}); "
-                f"got {self.goal_distance_m!r}"
-            )
+        check_start_goal_config(name, size, self.vehicle.radius_m, self.edge_margin_m, self.goal_tolerance_m,
+                                self.goal_distance_m, size)  # fmt: skip
         check_range(f"{name}.start_max_tilt_deg", self.start_max_tilt_deg, 0.0, 90.0, low_open=True)
         for f in ("goal_reward_base", "progress_scale", "failure_penalty", "shaping_weight"):
             check_range(f"{name}.{f}", getattr(self, f), 0.0, 1000.0)
@@ -302,23 +294,12 @@ class MooseEnv(ComposedEnv):
         """The world pool the batch shares."""
         self.episode_stage = np.zeros(self.num_envs, np.int64)
         """Curriculum stage each robot's episode was drawn at."""
-        self._best: BestDistance = parts.monitors[0]  # type: ignore[assignment]
 
     # ------------------------------------------------------------------ curriculum
     @property
     def scale(self) -> NDArray[np.float64]:
         """Height scale of every robot's world (1 unless a curriculum stage is gentler)."""
         return self.worlds.scale  # type: ignore[attr-defined]
-
-    @property
-    def d_min(self) -> NDArray[np.float64]:
-        """Smallest distance to the goal so far in the episode [m] (seed 003's d_min)."""
-        return self._best.best
-
-    @property
-    def blocked(self) -> NDArray[np.int64]:
-        """Sub-steps of the last action refused because the incline ahead was too steep."""
-        return self.robot.blocked  # type: ignore[attr-defined]
 
     @property
     def curriculum_stage(self) -> int:

@@ -75,22 +75,20 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.composed import ComposedEnv, Recipe, Sensor
-from navrl.core.config import build, check_choice, check_interval, check_range, replace
+from navrl.core.config import build, check_choice, check_range, replace
 from navrl.core.single import SingleEnv
 from navrl.core.terms import RewardTerm, TerminationTerm
 from navrl.robots.grid_yaw import GridYawRobot, GridYawVehicleConfig
 from navrl.sensors.elevation_patch import ElevationPatchConfig, ElevationPatchSensor
 from navrl.sensors.state import AttitudeSensor, GoalBearingSensor, TraversabilitySensor
 from navrl.tasks import navigation as nav
-from navrl.tasks.spawn import StartGoalSpawner
+from navrl.tasks.spawn import StartGoalSpawner, check_start_goal_config
 from navrl.worlds.generators import TerrainConfig
 from navrl.worlds.pool import WorldPoolConfig
 from navrl.worlds.sources import TerrainWorlds
 from navrl.worlds.terrain import Terrain
 
 SENSING = ("zero", "immediate", "local-centered", "local-ahead")
-OUTCOMES = ("running", "off_map", "tip_over", "success", "timeout")
-"""Outcome names by code: termination terms 1..3 in priority order, then the time limit."""
 
 
 @dataclass(frozen=True)
@@ -135,19 +133,8 @@ class RoughTerrainConfig:
         check_choice(f"{name}.sensing", self.sensing, SENSING)
         size = self.terrain.size_m
         check_range(f"{name}.patch.size_m", self.patch.size_m, 0.0, size, low_open=True)
-        check_range(f"{name}.edge_margin_m", self.edge_margin_m, self.vehicle.radius_m, 0.5 * size, high_open=True)
-        check_range(f"{name}.goal_tolerance_m", self.goal_tolerance_m, 0.0, size, low_open=True)
-        check_interval(
-            f"{name}.goal_distance_m",
-            self.goal_distance_m,
-            self.goal_tolerance_m,
-            size - 2 * self.edge_margin_m,
-        )
-        if self.goal_distance_m[0] <= self.goal_tolerance_m:
-            raise ValueError(
-                f"{name}.goal_distance_m must start beyond goal_tolerance_m ({self.goal_tolerance_m}); "
-                f"got {self.goal_distance_m!r}"
-            )
+        check_start_goal_config(name, size, self.vehicle.radius_m, self.edge_margin_m, self.goal_tolerance_m,
+                                self.goal_distance_m, size - 2 * self.edge_margin_m)  # fmt: skip
         check_range(f"{name}.max_tilt_deg", self.max_tilt_deg, 0.0, 90.0, low_open=True)
         check_range(f"{name}.start_max_tilt_deg", self.start_max_tilt_deg, 0.0, self.max_tilt_deg, low_open=True)
         if not isinstance(self.rings, int) or not 1 <= self.rings <= 1000:

@@ -12,7 +12,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from navrl.core.composed import ObsField, field_of
 from navrl.robots.grid_yaw import FORWARD, LEFT, RIGHT
+
+GOAL_BEARING = ObsField("state", slice(2, 3))
+"""Where ``navrl/RoughTerrain-v0`` keeps the angle to the goal, for callers that pass no env info."""
 
 
 def _state(obs: Any) -> NDArray[np.float32]:
@@ -22,7 +26,8 @@ def _state(obs: Any) -> NDArray[np.float32]:
 class BearingOnly:
     """Turn toward the goal while the angle to it exceeds half a turn step, else drive forward.
 
-    Knows: the angle to the goal (observation column 2). Ignores the terrain entirely.
+    Knows: the angle to the goal (the observation's ``goal_bearing`` field, located through
+    ``info["observation_fields"]``; without env info, RoughTerrain's column 2). Ignores the terrain.
     """
 
     name = "bearing-only"
@@ -31,7 +36,9 @@ class BearingOnly:
         self.threshold = math.radians(turn_step_deg) / 2
 
     def act(self, obs: Any, info: Any = None) -> NDArray[np.int64]:
-        bearing = _state(obs)[..., 2]
+        fields = info.get("observation_fields", {}) if isinstance(info, dict) else {}
+        where = fields.get("goal_bearing", GOAL_BEARING)
+        bearing = field_of(obs if isinstance(obs, dict) or where.key is None else {"state": obs}, where)[..., 0]
         return np.where(bearing > self.threshold, LEFT, np.where(bearing < -self.threshold, RIGHT, FORWARD))
 
 

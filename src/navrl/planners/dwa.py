@@ -41,6 +41,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from navrl.core.composed import field_of
 from navrl.core.config import build, check_range
 from navrl.core.geometry import wrap_angle_scalar
 from navrl.core.kernels import batch_kernel
@@ -110,6 +111,7 @@ class DWA:
             raise ValueError("DWA needs the env's planner_info() (lidar_angles, goal, vehicle) as act()'s info")
         obs = np.asarray(obs, np.float64)
         first, end = info["lidar_columns"]
+        fields = info["observation_fields"]
         if obs.ndim != 2 or obs.shape[1] != end:
             raise ValueError(f"DWA expects observations of shape (N, {end}); got {obs.shape}")
         c, vehicle = self.config, info["vehicle"]
@@ -121,7 +123,8 @@ class DWA:
         w_max = vehicle.max_angular_speed_radps
         goal = np.ascontiguousarray(info["goal"], np.float64)
         dwa_decide(
-            np.ascontiguousarray(obs[:, :5]), goal, ranges, np.cos(offsets), np.sin(offsets),
+            np.concatenate([field_of(obs, fields["pose"]), field_of(obs, fields["command"])], axis=1),
+            goal, ranges, np.cos(offsets), np.sin(offsets),
             v_lo, v_hi, w_max, c.max_accel_mps2 * dt, c.max_angular_accel_radps2 * dt, c.v_samples, c.omega_samples,
             c.predict_time_s, c.sim_dt_s, vehicle.radius_m + c.safety_margin_m, c.heading_weight,
             c.clearance_weight, c.velocity_weight, c.clearance_cap_m, out,

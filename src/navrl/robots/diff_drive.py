@@ -190,14 +190,6 @@ class DiffDriveRobot(Robot):
         world, scale = env.world[rows], worlds.scale[rows]
         return scaled_attitude(p.stack, p.inv_cell, p.origin, world, scale, x, y, yaw, self.config)
 
-    def tilt_ok(
-        self, env: ComposedEnv, rows: Any, poses: NDArray[np.float64], max_tilt_deg: float
-    ) -> NDArray[np.bool_]:
-        """Whether the robot tilts less than ``max_tilt_deg`` at ``poses`` (x, y, yaw) on the worlds of ``rows``."""
-        roll, pitch, _ = self.attitude(env, rows, poses[:, 0], poses[:, 1], poses[:, 2])
-        limit = math.radians(max_tilt_deg)
-        return (np.abs(roll) < limit) & (np.abs(pitch) < limit)
-
     def place(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
         self.blocked[rows] = 0
         pose, st = env.state.pose[rows], env.state

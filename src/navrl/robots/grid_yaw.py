@@ -156,14 +156,6 @@ class GridYawRobot(Robot):
                  v.length_m, v.width_m, roll, pitch, z)  # fmt: skip
         return roll, pitch, z
 
-    def tilt_ok(
-        self, env: ComposedEnv, rows: Any, poses: NDArray[np.float64], max_tilt_deg: float
-    ) -> NDArray[np.bool_]:
-        """Whether the robot tilts less than ``max_tilt_deg`` at ``poses`` (x, y, yaw) on the worlds of ``rows``."""
-        roll, pitch, _ = self.attitude(env, rows, poses[:, 0], poses[:, 1], poses[:, 2])
-        limit = math.radians(max_tilt_deg)
-        return (np.abs(roll) < limit) & (np.abs(pitch) < limit)
-
     def place(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
         pose, st = env.state.pose[rows], env.state
         st.roll[rows], st.pitch[rows], st.z[rows] = self.attitude(env, rows, pose[:, 0], pose[:, 1], pose[:, 2])

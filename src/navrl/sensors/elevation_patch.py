@@ -156,7 +156,7 @@ class ElevationPatchSensor(Sensor):
     """
 
     key = "patch"
-    fields = (("patch", 0),)
+    fields = ()
 
     def __init__(self, config: ElevationPatchConfig) -> None:
         self.config = config

@@ -95,10 +95,8 @@ class CommandSensor(Sensor):
         out[:] = env.state.velocity[sel]
 
 
-class PositionSensor(Sensor):
-    """GPS: x, y in the map, z clipped to +-``z_bound_m`` [m] (seed 003)."""
-
-    fields = (("position", 3),)
+class _MapPointSensor(Sensor):
+    """A point x, y in the map and its height z, clipped to +-``z_bound_m`` [m]."""
 
     def __init__(self, z_bound_m: float) -> None:
         self.z_bound_m = z_bound_m
@@ -107,46 +105,49 @@ class PositionSensor(Sensor):
         x0, y0, x1, y1 = env.worlds.bounds_m
         return [x0, y0, -self.z_bound_m], [x1, y1, self.z_bound_m]
 
+    def point(self, env: ComposedEnv, sel: RowSel) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(x, y) (m, 2) and z (m,) of the rows ``sel``."""
+        raise NotImplementedError
+
     def fill(self, env: ComposedEnv, sel: RowSel, out: NDArray[np.float32]) -> None:
-        pose = env.pose[sel]
-        out[:, 0] = pose[:, 0]
-        out[:, 1] = pose[:, 1]
-        out[:, 2] = np.clip(env.height[sel], -self.z_bound_m, self.z_bound_m)
+        xy, z = self.point(env, sel)
+        out[:, 0] = xy[:, 0]
+        out[:, 1] = xy[:, 1]
+        out[:, 2] = np.clip(z, -self.z_bound_m, self.z_bound_m)
 
 
-def _goal_height(env: ComposedEnv, rows: NDArray[np.int64]) -> NDArray[np.float64]:
-    """Height of the ground under the goal of ``rows`` (the robot's contact plane there, at its heading)."""
-    goal, pose = env.goal[rows], env.pose[rows]
-    return env.robot.attitude(env, rows, goal[:, 0], goal[:, 1], pose[:, 2])[2]  # type: ignore[attr-defined]
+class PositionSensor(_MapPointSensor):
+    """GPS: the robot's x, y, z (seed 003 III-D-b)."""
+
+    fields = (("position", 3),)
+
+    def point(self, env: ComposedEnv, sel: RowSel) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        return env.pose[sel], env.height[sel]
 
 
-class GoalPositionSensor(Sensor):
-    """The goal x, y, z in the world frame (seed 003 III-D-b), z clipped to +-``z_bound_m``."""
+class _GoalHeight(Sensor):
+    """Keeps ``goal_z``: the ground height under each goal (the robot's contact plane there, at its start heading)."""
 
-    fields = (("goal_position", 3),)
-
-    def __init__(self, z_bound_m: float) -> None:
-        self.z_bound_m = z_bound_m
-        self.goal_z = np.zeros(0)
+    goal_z: NDArray[np.float64]
 
     def bind(self, env: ComposedEnv) -> None:
         self.goal_z = np.zeros(env.num_envs)
 
     def reset(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
-        self.goal_z[rows] = _goal_height(env, rows)
-
-    def space(self, env: ComposedEnv) -> Bounds:
-        x0, y0, x1, y1 = env.worlds.bounds_m
-        return [x0, y0, -self.z_bound_m], [x1, y1, self.z_bound_m]
-
-    def fill(self, env: ComposedEnv, sel: RowSel, out: NDArray[np.float32]) -> None:
-        goal = env.goal[sel]
-        out[:, 0] = goal[:, 0]
-        out[:, 1] = goal[:, 1]
-        out[:, 2] = np.clip(self.goal_z[sel], -self.z_bound_m, self.z_bound_m)
+        goal, pose = env.goal[rows], env.pose[rows]
+        self.goal_z[rows] = env.robot.attitude(env, rows, goal[:, 0], goal[:, 1], pose[:, 2])[2]
 
 
-class GoalInBodySensor(Sensor):
+class GoalPositionSensor(_MapPointSensor, _GoalHeight):
+    """The goal's x, y, z in the world frame (seed 003 III-D-b)."""
+
+    fields = (("goal_position", 3),)
+
+    def point(self, env: ComposedEnv, sel: RowSel) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        return env.goal[sel], self.goal_z[sel]
+
+
+class GoalInBodySensor(_GoalHeight):
     """The goal relative to the robot: cos, sin of its bearing; min(distance, ``distance_norm_m``) /
     ``distance_norm_m`` in [0, 1]; climb (goal z - z) / max(distance, 1 m) clipped to [-1, 1]."""
 
@@ -154,13 +155,6 @@ class GoalInBodySensor(Sensor):
 
     def __init__(self, distance_norm_m: float) -> None:
         self.distance_norm_m = distance_norm_m
-        self.goal_z = np.zeros(0)
-
-    def bind(self, env: ComposedEnv) -> None:
-        self.goal_z = np.zeros(env.num_envs)
-
-    def reset(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
-        self.goal_z[rows] = _goal_height(env, rows)
 
     def space(self, env: ComposedEnv) -> Bounds:
         return [-1.0, -1.0, 0.0, -1.0], [1.0, 1.0, 1.0, 1.0]

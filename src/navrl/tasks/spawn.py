@@ -13,7 +13,22 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.composed import ComposedEnv, Opts, Spawner, inside, rejection_sample
+from navrl.core.config import check_interval, check_range
 from navrl.core.geometry import heading_to, wrap_angle
+
+
+def check_start_goal_config(
+    name: str, size_m: float, radius_m: float, edge_margin_m: float, goal_tolerance_m: float,
+    goal_distance_m: tuple[float, float], max_goal_distance_m: float,
+) -> None:  # fmt: skip
+    """Validate the fields of a config that a :class:`StartGoalSpawner` uses (errors name ``name.field``)."""
+    check_range(f"{name}.edge_margin_m", edge_margin_m, radius_m, 0.5 * size_m, high_open=True)
+    check_range(f"{name}.goal_tolerance_m", goal_tolerance_m, 0.0, size_m, low_open=True)
+    check_interval(f"{name}.goal_distance_m", goal_distance_m, goal_tolerance_m, max_goal_distance_m)
+    if goal_distance_m[0] <= goal_tolerance_m:
+        raise ValueError(
+            f"{name}.goal_distance_m must start beyond goal_tolerance_m ({goal_tolerance_m}); got {goal_distance_m!r}"
+        )
 
 
 class StartGoalSpawner(Spawner):
