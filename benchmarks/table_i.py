@@ -4,11 +4,12 @@ Evaluates the shipped agents and the matching baselines (seed 000's pairing: zer
 Baseline-1 = potential field, immediate range vs Baseline-2 depth 1, local range vs Baseline-2
 depth 5) on the fixed test set, and writes into ``--out`` (default ``results/table-i``) the full
 report of ``navrl eval`` (episodes, both seeds' summaries, plots) plus ``table_i.md``: per row the
-success rate, the planning time per decision, the seed's figure, whether the agent beats its
-matching baseline, and the training record stored in the agent file (steps, wall time). Success
-and outcomes are seeded: rerunning gives the same table (planning times are wall clock).
+success rate with its 95 % Wilson interval, the planning time per decision, the seed's figure,
+whether the agent beats its matching baseline and the paired sign test against it on the same
+cases (wins, losses, p), and the training record stored in the agent file (steps, wall time).
+Success and outcomes are seeded: rerunning gives the same table (planning times are wall clock).
 
-    .venv/bin/python benchmarks/table_i.py [--out results/table-i]
+    .venv/bin/python benchmarks/table_i.py [--out results/table-i] [--test-set rough-terrain-100]
 """
 
 from __future__ import annotations
@@ -20,11 +21,13 @@ from typing import Any
 from navrl.agents.agent_file import read_meta, resolve_agent
 from navrl.core.io import atomic_write_json, atomic_write_text
 from navrl.eval.evaluate import evaluate
-from navrl.eval.report import seed000_table, write_report
+from navrl.eval.report import p_value, seed000_table, write_report
 from navrl.eval.test_sets import load_test_set
 from navrl.policies import make_policy
 
 COMMAND = "python benchmarks/table_i.py"
+TEST_SET = "rough-terrain-100"
+"""The reporting set by default (``--test-set`` names another, e.g. a larger unseen one)."""
 GROUPS: tuple[tuple[str, str | None, int, tuple[tuple[str, str, int | None], ...]], ...] = (
     # (sensing, baseline, seed's baseline %, ((agent, label, seed's DRL %), ...))
     (
@@ -79,58 +82,54 @@ def _training(agent: str) -> dict[str, Any]:
 def main(argv: list[str] | None = None) -> Path:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path(__file__).parents[1] / "results" / "table-i")
+    parser.add_argument("--test-set", default=TEST_SET, help=f"the reporting set (default {TEST_SET})")
     args = parser.parse_args(argv)
-    test_set = load_test_set("rough-terrain-100")
+    test_set = load_test_set(args.test_set)
+    command = COMMAND + ("" if args.test_set == TEST_SET else f" --test-set {args.test_set}")
     evaluations, rows = [], []
-    baseline_pct = 0.0  # the success of the last baseline row: local-ahead reuses local-centered's
-    for sensing, baseline, seed_baseline, agents in GROUPS:
+    for _sensing, baseline, seed_baseline, agents in GROUPS:
         if baseline is not None:
             policy, own = make_policy(baseline)
-            ev = evaluate(policy, test_set, sensing=own)
-            evaluations.append(ev)
-            row = seed000_table([ev])[0]
-            baseline_pct = row["success_pct"]
-            rows.append({**row, "spec": baseline, "kind": "baseline", "seed_pct": seed_baseline, "beats": ""})
+            evaluations.append(evaluate(policy, test_set, sensing=own))
+            rows.append({"spec": baseline, "kind": "baseline", "seed_pct": seed_baseline})
         for agent, name, seed_pct in agents:
             policy, own = make_policy(f"agent:{agent}")
-            assert own == sensing, (agent, own, sensing)
-            ev = evaluate(policy, test_set, sensing=own)
-            evaluations.append(ev)
-            row = seed000_table([ev])[0]
-            beats = "yes" if row["success_pct"] > baseline_pct else "no"
-            rows.append(
-                {
-                    **row,
-                    "spec": f"agent:{agent}",
-                    "kind": name,
-                    "seed_pct": seed_pct,
-                    "beats": beats,
-                    **_training(agent),
-                }
-            )
-    write_report(args.out, evaluations, test_set=test_set, command=COMMAND)
-    atomic_write_text(args.out / "table_i.md", _markdown(rows))
-    atomic_write_json(args.out / "table_i.json", {"command": COMMAND, "rows": rows})
-    print(_markdown(rows))
+            assert own == _sensing, (agent, own, _sensing)
+            evaluations.append(evaluate(policy, test_set, sensing=own))
+            rows.append({"spec": f"agent:{agent}", "kind": name, "seed_pct": seed_pct, **_training(agent)})
+    # every row's outcomes, intervals and, for an agent, the paired test against its matching baseline
+    # (seed 000's pairing; local-ahead reuses local-centred's ego-graph depth 5 row)
+    table = seed000_table(evaluations, test_set.env_id)
+    success = {row["approach"].split(" (")[0]: row["success_pct"] for row in table}
+    for i, summary in enumerate(table):
+        paired = summary["paired"][0] if summary["paired"] else None
+        beats = "" if paired is None else "yes" if summary["success_pct"] > success[paired["baseline"]] else "no"
+        rows[i] = {**summary, **rows[i], "beats": beats}
+    write_report(args.out, evaluations, test_set=test_set, command=command)
+    atomic_write_text(args.out / "table_i.md", _markdown(rows, test_set, command))
+    atomic_write_json(args.out / "table_i.json", {"command": command, "test_set": test_set.name, "rows": rows})
+    print(_markdown(rows, test_set, command))
     return args.out
 
 
-def _markdown(rows: list[dict[str, Any]]) -> str:
+def _markdown(rows: list[dict[str, Any]], test_set: Any, command: str) -> str:
     lines = [
-        "Seed 000's Table I on navrl's `rough-terrain-100` (100 fixed cases). Regenerate with:",
+        f"Seed 000's Table I on navrl's `{test_set.name}` ({len(test_set.cases)} fixed cases). Regenerate with:",
         "",
-        f"    {COMMAND}",
+        f"    {command}",
         "",
         "Success is seeded (the same on every run); planning time is the wall clock of one batched",
         "`act()` over the unfinished cases divided by their number (seed 000: per decision, one robot).",
-        "Seed % is the paper's figure for the same row. Beats baseline: success above the row's",
-        "matching baseline (the last baseline row above it). Steps: env steps of the kept model; wall:",
-        "the whole training run on this 2-core CPU (evaluations included). Kept models are the best of",
-        "periodic evaluations on this test set (seed 000's protocol: 'evaluated ... on 100 test",
-        "positions, best parameters chosen').",
+        "Success [95 %]: the Wilson interval. Seed % is the paper's figure for the same row. Beats baseline:",
+        "success above the row's matching baseline (seed 000's pairing: zero range vs potential field,",
+        "immediate vs ego-graph depth 1, local vs ego-graph depth 5); wins / losses: the cases only the",
+        "agent / only the baseline solved, p: the two-sided exact sign test on them. Steps: env steps of",
+        "the kept model; wall: the whole training run on this 2-core CPU (evaluations included). Kept",
+        "models are the best of periodic evaluations (see each agent's training record).",
         "",
-        "| Approach | Sensing | Success (%) | Seed (%) | Beats baseline | Avg planning time (s) | Steps | Wall (min) |",
-        "|---|---|---|---|---|---|---|---|",
+        "| Approach | Sensing | Success (%) | Success [95 %] | Seed (%) | Beats baseline | Wins / losses "
+        "| p (sign test) | Avg planning time (s) | Steps | Wall (min) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         seed = "" if r["seed_pct"] is None else f"{r['seed_pct']}"
@@ -139,9 +138,13 @@ def _markdown(rows: list[dict[str, Any]]) -> str:
         name = r["approach"].split(" (")[0]
         approach = name if r["kind"] == "baseline" else f"{r['kind']} (`{name}`)"
         sensing = r["approach"].split(" (")[1].rstrip(")")
+        low, high = r["success_ci95"]
+        paired = r["paired"][0] if r["paired"] else None
+        wins = f"{paired['wins']} / {paired['losses']}" if paired else ""
+        p = "" if paired is None else p_value(paired["p"])
         lines.append(
-            f"| {approach} | {sensing} | {r['success_pct']:.0f} | {seed} | {r['beats']} | "
-            f"{r['avg_planning_time_s']:.2e} | {steps} | {wall} |"
+            f"| {approach} | {sensing} | {r['success_pct']:.0f} | {low:.0f}-{high:.0f} | {seed} | {r['beats']} | "
+            f"{wins} | {p} | {r['avg_planning_time_s']:.2e} | {steps} | {wall} |"
         )
     return "\n".join(lines) + "\n"
 

@@ -403,11 +403,14 @@ def test_lidar_nav_100_is_regenerated_byte_for_byte_and_runs_in_evaluate():
     assert [r.outcome for r in ev.records] == ["success"] * 6
     assert all(r.travelled_distance_m >= r.planned_distance_m - 1.0 for r in ev.records)  # 1 m goal radius
     assert all(r.time_s == pytest.approx(0.2 * r.steps) for r in ev.records)
-    from navrl.eval.lidar_nav_results import table_row
+    from navrl.eval.tables import SEED002
 
-    row = table_row("no-obstacles", ev)
+    row = SEED002.rows([ev], ENV_ID)[0]
+    assert row["scenario"] == "no-obstacles" and row["method"] == "DWA" and row["cases"] == 6
     assert row["success_pct"] == 100.0 and row["collision_pct"] == row["timeout_pct"] == 0.0
+    assert row["out_of_bounds_pct"] == 0.0 and "stuck_pct" not in row  # a stuck robot counts as a timeout
     assert row["path_length_m"] == pytest.approx(np.mean([r.travelled_distance_m for r in ev.records]))
+    assert row["success_ci95"][1] == 100.0 and 50 < row["success_ci95"][0] < 65  # Wilson: 6 of 6
 
 
 def test_optional_progress_term_pays_the_approach():
@@ -468,17 +471,22 @@ def test_committed_lidar_nav_table_regenerates(scenario):
     from navrl.agents.agent_file import AgentPolicy
     from navrl.envs.lidar_nav import SCENARIOS
     from navrl.eval.evaluate import evaluate
-    from navrl.eval.lidar_nav_results import table_row
+    from navrl.eval.tables import SEED002
     from navrl.eval.test_sets import load_test_set
     from navrl.planners.dwa import DWA
 
     committed = json.loads((Path(__file__).parents[1] / "results" / "lidar-nav-100" / "results.json").read_text())
-    rows = [r for r in committed["rows"] if r["scenario"] == scenario]
+    assert committed["command"].startswith("navrl eval --test-set lidar-nav-100 --scenario no-obstacles")
+    rows = [r for r in committed["seed002"] if r["scenario"] == scenario]
     assert {r["method"] for r in rows} == {"SAC", "PPO", "DWA"}
     test_set = load_test_set("lidar-nav-100")
+    evaluations = []
     for row in rows:
         policy = AgentPolicy(row["agent"]) if row["agent"] else DWA()
         ev = evaluate(policy, test_set, sensing=SCENARIOS[scenario]["sensing"], overrides={"scenario": scenario})
-        fresh = table_row(scenario, ev)
-        for key in ("success_pct", "collision_pct", "out_of_bounds_pct", "timeout_pct"):
+        evaluations.append(ev)
+    for row, fresh in zip(rows, SEED002.rows(evaluations, ENV_ID), strict=True):
+        for key in ("success_pct", "collision_pct", "out_of_bounds_pct", "timeout_pct", "success_ci95", "paired"):
             assert fresh[key] == row[key], (row["method"], key)
+        assert fresh["path_length_m"] == pytest.approx(row["path_length_m"], rel=1e-12), row["method"]
+        assert fresh["time_to_goal_s"] == pytest.approx(row["time_to_goal_s"], rel=1e-12), row["method"]

@@ -10,14 +10,35 @@ that is not a navrl agent, or one trained for another env or observation space g
 
 Shipped agents live in ``navrl/agents/shipped/NAME.zip`` and load by name: ``agent:ppo-local-ahead``
 (see :func:`shipped_agents`; a path is taken as a path, anything else as a shipped name).
+
+The env an agent was trained in
+-------------------------------
+``meta["env"]`` holds the env options training was given and ``meta["env_config"]`` the full
+resolved env config (every field of the env's config dataclass); files written before
+``env_config`` was recorded get it rebuilt from ``env_id``, ``sensing`` and ``env``
+(:func:`trained_env_config`). :meth:`AgentPolicy.check_env` compares it with the env an
+evaluation runs, field by field, and
+
+- ignores what a test set fixes (the fields of its env options), what only shapes training
+  (:data:`TRAINING_ONLY`: the world pool, the curriculum) and how training drew its starts and
+  goals (:data:`CASE_SAMPLING`: a test set's cases fix them);
+- warns where only rewards differ (:func:`reward_only`: returns change, outcomes do not) and
+  where the worlds differ (:data:`WORLD_FIELDS`: the test set's terrain or maps are not the
+  ones trained on, which is what a test set may do);
+- refuses (``ValueError`` naming each field, the trained and the evaluated value) on anything
+  else (sensing, vehicle, lidar, tip-over limit, goal tolerance, ...) and on another
+  ``scenario`` than the one trained in (seed 002's scenarios, given by name).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import tempfile
+import warnings
 import zipfile
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +53,51 @@ SHIPPED_DIR = Path(__file__).parent / "shipped"
 NOT_SAVED = ("_last_obs", "_last_original_obs", "_last_episode_starts")
 """Model attributes left out of agent files: the last batch of observations (1 MB for 256 robots
 with a 32 x 32 patch) only resumes a rollout, and a resumed run starts from a fresh env anyway."""
+
+
+TRAINING_ONLY = ("pool", "curriculum")
+"""Env config fields that shape training only: which worlds it drew (a test set fixes its own) and
+the curriculum (an evaluation runs the full task)."""
+CASE_SAMPLING = ("goal_distance_m", "start_max_tilt_deg", "centre_padding_m")
+"""Env config fields that only shape how episodes draw starts and goals (a test set's cases fix them)."""
+WORLD_FIELDS = ("terrain", "world")
+"""Env config sections that generate the worlds: a test set may run other worlds than training's."""
+REWARD_FIELDS = ("rings", "ring_spacing_m", "ring_alpha", "progress_scale", "shaping_weight")
+"""Reward-only env config fields whose names do not end in ``_reward`` or ``_penalty``."""
+
+
+def reward_only(key: str) -> bool:
+    """Whether the env config field ``key`` (dotted) changes only rewards, not what the robot sees or does."""
+    leaf = key.rpartition(".")[2]
+    return leaf.endswith(("_reward", "_penalty")) or leaf in REWARD_FIELDS
+
+
+def flatten(tree: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """``{"a": {"b": 1}}`` -> ``{"a.b": 1}`` (lists and tuples are leaves)."""
+    out: dict[str, Any] = {}
+    for key, value in tree.items():
+        if isinstance(value, dict):
+            out.update(flatten(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
+
+
+def env_config_of(env: Any) -> dict[str, Any]:
+    """The full config of an env (a batched env, or a face of one with ``batched``) as JSON data."""
+    batched = getattr(env, "batched", env)
+    config = getattr(batched, "config", None)
+    if config is None or not dataclasses.is_dataclass(config) or isinstance(config, type):
+        raise ValueError(f"{type(batched).__name__} has no config dataclass to record")
+    return dict(json.loads(json.dumps(dataclasses.asdict(config))))  # tuples -> lists, as read from a file
+
+
+def trained_env_config(meta: dict[str, Any]) -> dict[str, Any]:
+    """The full env config an agent was trained with: recorded, or rebuilt from its options."""
+    if "env_config" in meta:
+        return dict(meta["env_config"])
+    env = navrl.make_vec(meta["env_id"], num_envs=1, sensing=meta["sensing"], **meta.get("env", {}))
+    return env_config_of(env)
 
 
 def shipped_agents() -> dict[str, Path]:
@@ -177,15 +243,75 @@ class AgentPolicy:
         self._recurrent = get_algorithm(self.meta["algo"]).recurrent
         self._state: Any = None
 
-    def check_env(self, env_id: str, observation_space: Any) -> None:
-        """``ValueError`` unless the agent was trained for this env and observation space."""
+    @property
+    def env_options(self) -> dict[str, Any]:
+        """The env options the agent was trained with (``sensing`` aside)."""
+        return dict(self.meta.get("env") or {})
+
+    def check_env(
+        self,
+        env_id: str,
+        observation_space: Any,
+        env_config: dict[str, Any] | None = None,
+        *,
+        fixed: Iterable[str] = (),
+        options: dict[str, Any] | None = None,
+    ) -> None:
+        """``ValueError`` unless the agent was trained for this env, env config and observation space.
+
+        ``env_config``: the full config of the evaluated env (:func:`env_config_of`); fields in
+        ``fixed`` (dotted, with what lies below them: a test set's options) may differ;
+        ``options``: the env options of the run (its ``scenario`` must be the agent's). See the
+        module docstring for what is ignored, warned about and refused.
+        """
         if env_id != self.meta["env_id"]:
             raise ValueError(f"agent {self.path} was trained for {self.meta['env_id']}, not for {env_id}")
+        trained, running = self.env_options.get("scenario"), (options or {}).get("scenario")
+        if trained is not None and running is not None and trained != running:
+            raise ValueError(f"agent {self.name} ({self.path}) was trained in scenario {trained!r}, not in {running!r}")
+        if env_config is not None:
+            self._check_env_config(env_config, (*fixed, *TRAINING_ONLY, *CASE_SAMPLING))
         if str(observation_space) != self.meta["observation_space"]:
             raise ValueError(
                 f"agent {self.path} was trained on observations {self.meta['observation_space']}, "
                 f"not on {observation_space} (sensing {self.meta['sensing']!r})"
             )
+
+    def _check_env_config(self, env_config: dict[str, Any], ignored: tuple[str, ...]) -> None:
+        trained = flatten(trained_env_config(self.meta))
+        running = flatten(json.loads(json.dumps(env_config)))
+
+        def under(key: str, heads: Iterable[str]) -> bool:
+            return any(key == h or key.startswith(f"{h}.") for h in heads)
+
+        differ = sorted(
+            k for k in set(trained) | set(running)
+            if trained.get(k, "<absent>") != running.get(k, "<absent>") and not under(k, ignored)
+        )  # fmt: skip
+        if not differ:
+            return
+
+        def listing(keys: list[str]) -> str:
+            return "; ".join(
+                f"{k}: trained {trained.get(k, '<absent>')!r}, evaluated {running.get(k, '<absent>')!r}" for k in keys
+            )
+
+        refused = [k for k in differ if not reward_only(k) and not under(k, WORLD_FIELDS)]
+        if refused:
+            raise ValueError(
+                f"agent {self.name} ({self.path}) was trained in another env than this evaluation runs: "
+                f"{listing(refused)} (its training env options: {json.dumps(self.env_options)}; "
+                "run it with those, e.g. navrl eval --scenario / --env-option)"
+            )
+        worlds = [k for k in differ if under(k, WORLD_FIELDS)]
+        rewards = [k for k in differ if reward_only(k)]
+        notes = {
+            "on other worlds than it was trained on": worlds,
+            "with other rewards than it was trained with (returns differ, outcomes do not)": rewards,
+        }
+        for what, keys in notes.items():
+            if keys:
+                warnings.warn(f"agent {self.name} is evaluated {what}: {listing(keys)}", UserWarning, stacklevel=4)
 
     def act(self, obs: Any, info: Any = None) -> NDArray[np.int64]:
         if self._recurrent:

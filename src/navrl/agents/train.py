@@ -36,7 +36,7 @@ import yaml
 from stable_baselines3.common.logger import KVWriter
 
 import navrl
-from navrl.agents.agent_file import META_NAME, save_agent
+from navrl.agents.agent_file import META_NAME, env_config_of, save_agent
 from navrl.agents.algorithms import get_algorithm
 from navrl.core.io import atomic_write_json, atomic_write_text
 
@@ -296,6 +296,7 @@ def _meta(config: TrainConfig, venv: Any, steps: int, name: str, *, selected_on:
         "algo": config.algo,
         "observation_space": str(venv.observation_space),
         "env": config.env,
+        "env_config": env_config_of(venv),
         "timesteps": steps,
         "git_commit": git_commit(),
         "selected_on": selected_on,

@@ -1,21 +1,28 @@
 """The evaluation harness: any policy, on a test set's fixed cases, the same metrics for all.
 
 :func:`evaluate` puts row i of one batch on case i of the test set, runs the policy until every
-case has ended once, and records per case: outcome (success / tip-over / off the map /
-timeout), planned distance (straight line start to goal), distance travelled, steps, simulated
-time and average speed, and the policy's planning time per decision (wall clock of ``act``,
-divided by the robots it decided for). Finished rows stay where they ended and are ignored.
+case has ended once, and writes one :class:`~navrl.eval.records.EpisodeRecord` per case: outcome
+(one of the env's outcomes, or ``stuck``), planned distance (straight line start to goal),
+distance travelled, steps, simulated time and average speed, the policy's planning time per
+decision (wall clock of ``act``, divided by the robots it decided for), the return, and the
+env's own ``metrics``. Finished rows stay where they ended and are ignored.
 
 A timeout is reported as ``stuck`` when the robot stayed within ``stuck_radius_m`` of its final
 position for the last ``stuck_window`` steps (seed 003's stuck detection: "minimal displacement
 over a defined window"); the env itself does not end episodes for it.
+
+A trained agent runs in the env it was trained in: its sensing and its scenario (LidarNav's seed
+002 scenarios) are taken where the caller gives none, and ``AgentPolicy.check_env`` then refuses
+an env that still differs (another scenario given explicitly, another sensing, vehicle, ...) and
+warns where only the worlds or the rewards differ (see :mod:`navrl.agents.agent_file`).
 """
 
 from __future__ import annotations
 
+import copy
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import gymnasium as gym
@@ -23,27 +30,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 import navrl
+from navrl.eval.records import (
+    STUCK,
+    EpisodeRecord,
+    env_metric_names,
+    env_outcomes,
+    make_record,
+    positions,
+    step_seconds,
+)
 from navrl.eval.runner import Policy
 from navrl.eval.test_sets import TestSet
-
-
-@dataclass(frozen=True)
-class CaseRecord:
-    method: str
-    case: int
-    world: int
-    outcome: str
-    success: bool
-    steps: int
-    time_s: float
-    planned_distance_m: float
-    travelled_distance_m: float
-    average_speed_mps: float
-    decision_time_s: float
-    episode_return: float
-
-    def as_dict(self) -> dict[str, Any]:
-        return asdict(self)
 
 
 @dataclass
@@ -53,103 +50,175 @@ class Evaluation:
     method: str
     sensing: str
     test_set: str
-    records: list[CaseRecord]
+    records: list[EpisodeRecord]
     trajectories: dict[int, NDArray[np.float64]]
     """Case index -> (T, 2) positions, for the first ``trajectories`` cases."""
     privileged: bool = False
     """True for methods that see the whole map (A*): printed beside their results."""
+    outcomes: tuple[str, ...] = ()
+    """Every outcome an episode of this env can have (the env's, then ``stuck``): the table columns."""
+    options: dict[str, Any] = field(default_factory=dict)
+    """The env options of the run beyond the test set's (``scenario``, overrides)."""
+    learned: bool = False
+    """A trained agent (its rows carry a paired test against the matching baseline)."""
+    agent: str = ""
+    """The agent file's name (stem) of a trained agent."""
+    algo: str = ""
+    """The algorithm of a trained agent (``sac``, ``rainbow-lstm``, ...)."""
+
+    @property
+    def scenario(self) -> str:
+        """The run's ``scenario`` option ('' without one)."""
+        return str(self.options.get("scenario", ""))
 
 
-def env_options(test_set: TestSet, sensing: str, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
-    """The env options of a run: the test set's, the sensing, and overrides that do not contradict them."""
-    options = dict(test_set.env_options)
-    for key, value in (overrides or {}).items():
-        if key in options and options[key] != value:
+ADOPTED = ("scenario",)
+"""Env options an agent brings to its evaluation unless told otherwise: the named task variant it
+was trained in (LidarNav's seed 002 scenarios). Everything else it was trained with is compared,
+not taken over (a test set defines its worlds; see :meth:`AgentPolicy.check_env`)."""
+
+
+def env_options(
+    test_set: TestSet,
+    sensing: str | None,
+    overrides: dict[str, Any] | None = None,
+    trained: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """The env options of a run: the test set's, overrides that do not contradict them, the sensing.
+
+    ``trained``: the env options an agent was trained with; its :data:`ADOPTED` ones (the
+    scenario) are taken where neither the test set nor ``overrides`` set them. ``sensing`` None
+    leaves the env's (or the scenario's) own.
+    """
+    from navrl.agents.agent_file import flatten
+
+    options = copy.deepcopy(test_set.env_options)
+    fixed = flatten(options)
+    for key, value in flatten(overrides or {}).items():
+        clash = [k for k in fixed if _overlap(k, key) and (k != key or fixed[k] != value)]
+        if clash:
+            head = key.partition(".")[0]
             raise ValueError(
-                f"test set {test_set.name!r} fixes {key}={options[key]!r}; it cannot be run with {key}={value!r}"
+                f"test set {test_set.name!r} fixes {head}={options[head]!r}; it cannot be run with "
+                f"{head}={(overrides or {})[head]!r}"
             )
-        options[key] = value
-    options["sensing"] = sensing
+        _set(options, key, value)
+    for key in ADOPTED:
+        if trained and key in trained and key not in options:
+            options[key] = copy.deepcopy(trained[key])
+    if sensing is not None:
+        options["sensing"] = sensing
     return options
+
+
+def _overlap(a: str, b: str) -> bool:
+    """Whether dotted keys ``a`` and ``b`` name the same field or one lies inside the other."""
+    return a == b or a.startswith(f"{b}.") or b.startswith(f"{a}.")
+
+
+def _set(options: dict[str, Any], key: str, value: Any) -> None:
+    *parents, leaf = key.split(".")
+    node = options
+    for p in parents:
+        node = node.setdefault(p, {})
+    node[leaf] = copy.deepcopy(value)
 
 
 def evaluate(
     policy: Policy,
     test_set: TestSet,
     *,
-    sensing: str,
+    sensing: str | None = None,
     env_id: str | None = None,
     overrides: dict[str, Any] | None = None,
     trajectories: int = 0,
     max_episode_steps: int | None = None,
     stuck_window: int = 200,
     stuck_radius_m: float = 1.0,
-    on_case: Callable[[CaseRecord], None] | None = None,
+    on_case: Callable[[EpisodeRecord], None] | None = None,
 ) -> Evaluation:
-    """Run ``policy`` once on every case of ``test_set`` (all cases in one batch)."""
+    """Run ``policy`` once on every case of ``test_set`` (all cases in one batch).
+
+    ``sensing``: the env's sensing (an agent's own when None; else the env's or scenario's).
+    """
     if stuck_window < 1 or stuck_radius_m <= 0:
         raise ValueError(f"stuck_window must be >= 1 and stuck_radius_m > 0; got {stuck_window}, {stuck_radius_m}")
     if env_id is not None and env_id != test_set.env_id:
         raise ValueError(f"test set {test_set.name!r} belongs to {test_set.env_id}, not to {env_id}")
+    check = getattr(policy, "check_env", None)
+    trained = getattr(policy, "env_options", None) if check is not None else None
+    if sensing is None and check is not None:
+        sensing = getattr(policy, "sensing", None)
     n = len(test_set.cases)
     if max_episode_steps is None:  # the env's registered time limit
         max_episode_steps = gym.spec(test_set.env_id).max_episode_steps
-    env = navrl.make_vec(
-        test_set.env_id, num_envs=n, max_episode_steps=max_episode_steps, **env_options(test_set, sensing, overrides)
-    )
+    options = env_options(test_set, sensing, overrides, trained)
+    env = navrl.make_vec(test_set.env_id, num_envs=n, max_episode_steps=max_episode_steps, **options)
+    if check is not None:
+        from navrl.agents.agent_file import env_config_of, flatten
+
+        fixed = flatten(test_set.env_options)
+        check(test_set.env_id, env.single_observation_space, env_config_of(env), fixed=fixed, options=options)
     env.autoreset = False
+    outcomes = env_outcomes(env)
+    metric_names = env_metric_names(env)
     obs, _ = env.reset(seed=test_set.seed, options=test_set.options())
-    step_s = env.config.vehicle.step_duration_s  # type: ignore[attr-defined]
+    info = env.planner_info()
+    step_s = step_seconds(info)
     active = np.ones(n, bool)
     act_time = np.zeros(n)
-    paths: dict[int, list[NDArray[np.float64]]] = {i: [env.pose[i, :2].copy()] for i in range(min(trajectories, n))}  # type: ignore[attr-defined]
-    records: list[CaseRecord | None] = [None] * n
+    start = positions(info)
+    paths: dict[int, list[NDArray[np.float64]]] = {i: [start[i]] for i in range(min(trajectories, n))}
+    records: list[EpisodeRecord | None] = [None] * n
     name = getattr(policy, "name", type(policy).__name__)
-    recent = np.repeat(env.pose[None, :, :2], stuck_window, axis=0)  # type: ignore[attr-defined]
+    recent = np.repeat(start[None], stuck_window, axis=0)
     t = 0
     while active.any():
         t0 = time.perf_counter()
         actions = policy.act(obs, env.planner_info())
         act_time[active] += (time.perf_counter() - t0) / active.sum()
-        obs, _, terminated, truncated, info = env.step(actions)
+        obs, _, terminated, truncated, step_info = env.step(actions)
         t += 1
-        recent[t % stuck_window] = env.pose[:, :2]  # type: ignore[attr-defined]
+        now = positions(env.planner_info())
+        recent[t % stuck_window] = now
         for i in paths:
             if active[i]:
-                paths[i].append(env.pose[i, :2].copy())  # type: ignore[attr-defined]
+                paths[i].append(now[i])
         ended = (terminated | truncated) & active
         if ended.any():
-            final = info["final_info"]
+            final = step_info["final_info"]
             for i in np.flatnonzero(ended).tolist():
                 steps = int(final["episode_length"][i])
-                travelled = float(final["travelled_distance_m"][i])
                 outcome = str(final["outcome"][i])
                 if outcome == "timeout" and steps >= stuck_window:
                     spread = np.hypot(*(recent[:, i] - final["final_pose"][i, :2]).T).max()
-                    outcome = "stuck" if spread < stuck_radius_m else outcome
-                record = CaseRecord(
+                    outcome = STUCK if spread < stuck_radius_m else outcome
+                record = make_record(
+                    final,
+                    i,
                     method=name,
-                    case=int(i),
+                    case=i,
                     world=test_set.cases[i].world,
                     outcome=outcome,
-                    success=bool(final["is_success"][i]),
-                    steps=steps,
-                    time_s=steps * step_s,
-                    planned_distance_m=float(final["planned_distance_m"][i]),
-                    travelled_distance_m=travelled,
-                    average_speed_mps=travelled / (steps * step_s),
-                    decision_time_s=float(act_time[i] / steps),
-                    episode_return=float(final["episode_return"][i]),
+                    step_s=step_s,
+                    act_time_s=float(act_time[i]),
+                    metric_names=metric_names,
                 )
                 records[i] = record
                 if on_case is not None:
                     on_case(record)
             active &= ~ended
+    meta = getattr(policy, "meta", None) if check is not None else None
     return Evaluation(
         method=name,
-        sensing=sensing,
+        sensing=str(getattr(getattr(env, "config", None), "sensing", sensing)),
         test_set=test_set.name,
         records=[r for r in records if r is not None],
         trajectories={i: np.asarray(p) for i, p in paths.items()},
         privileged=bool(getattr(policy, "privileged", False)),
+        outcomes=(*outcomes, *((STUCK,) if STUCK not in outcomes else ())),
+        options={k: v for k, v in options.items() if k not in test_set.env_options and k != "sensing"},
+        learned=meta is not None,
+        agent=getattr(getattr(policy, "path", None), "stem", "") if meta is not None else "",
+        algo=str(meta.get("algo", "")) if meta is not None else "",
     )

@@ -1,12 +1,17 @@
 """Reports of evaluations: the seeds' tables, in the terminal, as CSV and Markdown, with plots.
 
-- Seed 000's Table I: per method, success % and average planning time per decision [s].
-- Seed 003's Tables I-II: per method and metric, mean / std / min / median / max.
+The tables are the table specs of :mod:`navrl.eval.tables` an env's report holds
+(:func:`~navrl.eval.tables.tables_for`): for the terrain envs seed 000's Table I (per method,
+success % and average planning time per decision [s], every outcome rate, 95 % intervals, paired
+tests) and seed 003's Tables I-II (per method and metric, mean / std / min / median / max); for
+LidarNav seed 002's table per scenario.
 
 :func:`write_report` saves, into one run folder: ``episodes.jsonl`` (one record per case and
-method), ``summary_seed000.csv|md``, ``summary_seed003.csv|md``, ``results.json``,
-``success.png`` (success rate per method) and ``trajectories.png`` (every method's path over the
-terrain for the first few cases). Methods that see the whole map are marked "(full map)".
+method), per table ``summary_seed000.csv|md`` / ``summary_seed003.csv|md`` (``table.csv|md``
+for seed 002), ``results.json`` (every table's rows under its name, and the command), and for
+the terrain envs ``success.png`` (success rate per method) and ``trajectories.png`` (every
+method's path over the terrain for the first few cases). Methods that see the whole map are
+marked "(full map)".
 """
 
 from __future__ import annotations
@@ -22,59 +27,32 @@ import numpy as np
 
 from navrl.core.io import atomic_write_json, atomic_write_text
 from navrl.eval.evaluate import Evaluation
+from navrl.eval.tables import SEED000, SEED003, SEED003_METRICS, TableSpec, label, tables_for
 
-SEED003_METRICS = (
-    ("success", "success (%)", 100.0),
-    ("travelled_distance_m", "distance travelled (m)", 1.0),
-    ("planned_distance_m", "planned distance (m)", 1.0),
-    ("time_s", "time (s)", 1.0),
-    ("steps", "steps", 1.0),
-    ("average_speed_mps", "average speed (m/s)", 1.0),
-    ("decision_time_s", "planning time per decision (s)", 1.0),
-)
+__all__ = [
+    "SEED000_HEADERS",
+    "SEED003_HEADERS",
+    "SEED003_METRICS",
+    "csv_text",
+    "label",
+    "markdown",
+    "p_value",
+    "print_tables",
+    "seed000_table",
+    "seed003_table",
+    "write_report",
+]
 
 
-def label(ev: Evaluation) -> str:
-    return f"{ev.method} ({ev.sensing})" + (" (full map)" if ev.privileged else "")
-
-
-def seed000_table(evaluations: Sequence[Evaluation]) -> list[dict[str, Any]]:
-    """Rows of seed 000's Table I: approach, success %, average planning time per decision."""
-    rows = []
-    for ev in evaluations:
-        rows.append(
-            {
-                "approach": label(ev),
-                "success_pct": 100.0 * float(np.mean([r.success for r in ev.records])),
-                "avg_planning_time_s": float(np.mean([r.decision_time_s for r in ev.records])),
-                "cases": len(ev.records),
-                **{
-                    f"{o}_pct": 100.0 * float(np.mean([r.outcome == o for r in ev.records]))
-                    for o in ("tip_over", "off_map", "timeout", "stuck")
-                },
-            }
-        )
-    return rows
+def seed000_table(evaluations: Sequence[Evaluation], env_id: str = "") -> list[dict[str, Any]]:
+    """Rows of seed 000's Table I (see :data:`navrl.eval.tables.SEED000`); ``env_id`` picks the
+    matching baselines of the paired tests (default: the terrain pairing when it applies)."""
+    return SEED000.rows(evaluations, env_id or "navrl/RoughTerrain-v0")
 
 
 def seed003_table(evaluations: Sequence[Evaluation]) -> list[dict[str, Any]]:
     """Rows of seed 003's tables: method, metric, mean, std, min, median, max."""
-    rows = []
-    for ev in evaluations:
-        for key, name, scale in SEED003_METRICS:
-            values = np.array([float(getattr(r, key)) for r in ev.records]) * scale
-            rows.append(
-                {
-                    "method": label(ev),
-                    "metric": name,
-                    "mean": float(values.mean()),
-                    "std": float(values.std()),
-                    "min": float(values.min()),
-                    "median": float(np.median(values)),
-                    "max": float(values.max()),
-                }
-            )
-    return rows
+    return SEED003.rows(evaluations, "")
 
 
 def _fmt(v: Any) -> str:
@@ -83,17 +61,39 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
+def p_value(p: float) -> str:
+    """A p value for a table: three decimals, scientific below 0.001."""
+    return f"{p:.1e}" if p < 1e-3 else f"{p:.3f}"
+
+
+def _paired(tests: list[dict[str, Any]]) -> str:
+    return "; ".join(f"{t['baseline']}: {t['wins']} / {t['losses']}, p = {p_value(t['p'])}" for t in tests)
+
+
+def _cell(row: dict[str, Any], key: str) -> str:
+    value = row[key]
+    if key == "paired":
+        return _paired(value)
+    ci = row.get(f"{key.removesuffix('_pct')}_ci95") if key.endswith("_pct") else None
+    if ci is not None:
+        return f"{_fmt(value)} [{ci[0]:.1f}, {ci[1]:.1f}]"
+    return _fmt(value)
+
+
 def markdown(rows: list[dict[str, Any]], headers: dict[str, str]) -> str:
+    """A Markdown table of ``headers``' columns; a rate with its ``*_ci95`` prints its interval."""
     lines = ["| " + " | ".join(headers.values()) + " |", "|" + "---|" * len(headers)]
-    lines += ["| " + " | ".join(_fmt(r[k]) for k in headers) + " |" for r in rows]
+    lines += ["| " + " | ".join(_cell(r, k) for k in headers) + " |" for r in rows]
     return "\n".join(lines) + "\n"
 
 
 def csv_text(rows: list[dict[str, Any]]) -> str:
+    """CSV of the rows (intervals and paired tests as JSON in their cells)."""
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=list(rows[0]))
     writer.writeheader()
-    writer.writerows(rows)
+    for row in rows:
+        writer.writerow({k: json.dumps(v) if isinstance(v, list | dict) else v for k, v in row.items()})
     return buffer.getvalue()
 
 
@@ -106,33 +106,36 @@ SEED000_HEADERS = {
     "timeout_pct": "Timeout (%)",
     "stuck_pct": "Stuck (%)",
 }
+"""The columns of seed 000's Table I on the terrain envs (other envs' tables have their outcomes)."""
 SEED003_HEADERS = {k: k for k in ("method", "metric", "mean", "std", "min", "median", "max")}
 
 
-def print_tables(evaluations: Sequence[Evaluation], title: str, *, seed003: bool = True) -> None:
+def _tables(evaluations: Sequence[Evaluation], env_id: str) -> list[tuple[TableSpec, list[dict[str, Any]]]]:
+    return [(spec, spec.rows(evaluations, env_id)) for spec in tables_for(env_id)]
+
+
+def print_tables(evaluations: Sequence[Evaluation], title: str, *, seed003: bool = True, env_id: str = "") -> None:
+    """Print the env's tables (``env_id``; default the terrain tables) with rich."""
     from rich.console import Console
     from rich.table import Table
 
     console = Console()
     if not console.is_terminal:
-        console = Console(width=140)
-    t1 = Table(title=f"{title}: success and planning time per decision (seed 000, Table I)")
-    for h in SEED000_HEADERS.values():
-        t1.add_column(h, justify="right")
-    for r in seed000_table(evaluations):
-        t1.add_row(*(_fmt(r[k]) for k in SEED000_HEADERS))
-    console.print(t1)
-    console.print("Planning time: wall clock of one batched act() over all unfinished cases, divided by their number.")
+        console = Console(width=160)
+    for spec, rows in _tables(evaluations, env_id or "navrl/RoughTerrain-v0"):
+        if (spec is SEED003 and not seed003) or not rows:
+            continue
+        headers = spec.headers(rows)
+        table = Table(title=f"{title}: {spec.title}")
+        for h in headers.values():
+            table.add_column(h, justify="right")
+        for r in rows:
+            table.add_row(*(_cell(r, k) for k in headers))
+        console.print(table)
+        for note in spec.notes:
+            console.print(note)
     if any(ev.privileged for ev in evaluations):
         console.print("(full map): the method sees the whole terrain map; every other method only senses locally.")
-    if not seed003:
-        return
-    t2 = Table(title=f"{title}: per metric (seed 003, Tables I-II)")
-    for h in SEED003_HEADERS.values():
-        t2.add_column(h, justify="right")
-    for r in seed003_table(evaluations):
-        t2.add_row(*(_fmt(r[k]) for k in SEED003_HEADERS))
-    console.print(t2)
 
 
 def write_report(
@@ -145,22 +148,27 @@ def write_report(
 ) -> Path:
     """Write the run folder (see the module docstring); ``terrain_of(world)`` gives plot backgrounds."""
     out = Path(out)
-    lines = [json.dumps({"sensing": ev.sensing, **r.as_dict()}) for ev in evaluations for r in ev.records]
+    lines = [
+        json.dumps({"sensing": ev.sensing, **({"scenario": ev.scenario} if ev.scenario else {}), **r.as_dict()})
+        for ev in evaluations
+        for r in ev.records
+    ]
     atomic_write_text(out / "episodes.jsonl", "\n".join(lines) + "\n")
-    t1, t3 = seed000_table(evaluations), seed003_table(evaluations)
-    atomic_write_text(out / "summary_seed000.csv", csv_text(t1))
-    atomic_write_text(out / "summary_seed003.csv", csv_text(t3))
+    results: dict[str, Any] = {"test_set": test_set.name, "command": command}
     note = (
         f"Test set `{test_set.name}` ({len(test_set.cases)} cases). Regenerate with:\n\n    {command}\n\n"
         "Planning time per decision: wall clock of one batched `act()` over all unfinished cases, divided by\n"
-        "their number. Methods marked (full map) see the whole terrain map; the others sense locally.\n\n"
+        "their number. Methods marked (full map) see the whole map; the others sense locally.\n"
     )
-    atomic_write_text(out / "summary_seed000.md", note + markdown(t1, SEED000_HEADERS))
-    atomic_write_text(out / "summary_seed003.md", note + markdown(t3, SEED003_HEADERS))
-    atomic_write_json(
-        out / "results.json", {"test_set": test_set.name, "command": command, "seed000": t1, "seed003": t3}
-    )
-    _plot_success(out / "success.png", t1)
+    tables = _tables(evaluations, test_set.env_id)
+    for spec, rows in tables:
+        notes = "".join(f"{n}\n" for n in spec.notes if not n.startswith("Planning time:"))
+        atomic_write_text(out / f"{spec.file_stem}.csv", csv_text(rows))
+        atomic_write_text(out / f"{spec.file_stem}.md", note + notes + "\n" + markdown(rows, spec.headers(rows)))
+        results[spec.name] = rows
+    atomic_write_json(out / "results.json", results)
+    if SEED000.name in results:
+        _plot_success(out / "success.png", results[SEED000.name])
     if terrain_of is not None and any(ev.trajectories for ev in evaluations):
         _plot_trajectories(out / "trajectories.png", evaluations, test_set, terrain_of)
     return out

@@ -2,22 +2,22 @@
 
 Every row runs the same number of episodes (``ceil(episodes / num_envs)``) and only those count,
 so short episodes are not over-represented the way "the first K episodes to finish" would be.
-Per episode: outcome, steps, return, straight-line start-goal distance, distance travelled, and
-the policy's wall-clock time per decision and robot.
+Each episode becomes an :class:`~navrl.eval.records.EpisodeRecord` (``case`` is the row,
+``episode`` its count), the same record :func:`navrl.eval.evaluate` writes per test-set case.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from collections.abc import Callable, Sequence
 from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.batched_env import BatchedEnv
+from navrl.eval.records import EpisodeRecord, env_metric_names, make_record, step_seconds
 
 
 class Policy(Protocol):
@@ -26,22 +26,6 @@ class Policy(Protocol):
     name: str
 
     def act(self, obs: Any, info: Any = None) -> NDArray[Any]: ...
-
-
-@dataclass(frozen=True)
-class EpisodeRecord:
-    row: int
-    episode: int
-    outcome: str
-    success: bool
-    steps: int
-    episode_return: float
-    planned_distance_m: float
-    travelled_distance_m: float
-    decision_time_s: float
-
-    def as_dict(self) -> dict[str, Any]:
-        return asdict(self)
 
 
 def run_episodes(
@@ -58,6 +42,9 @@ def run_episodes(
     n = env.num_envs
     quota = math.ceil(episodes / n)
     obs, _ = env.reset(seed=seed)
+    name = getattr(policy, "name", type(policy).__name__)
+    step_s = step_seconds(env.planner_info())
+    metric_names = env_metric_names(env)
     act_time = np.zeros(n)
     done_count = np.zeros(n, np.int64)
     records: list[EpisodeRecord] = []
@@ -66,38 +53,44 @@ def run_episodes(
         actions = policy.act(obs, env.planner_info())
         act_time += (time.perf_counter() - t0) / n
         obs, _, terminated, truncated, info = env.step(actions)
-        for i in np.flatnonzero(terminated | truncated):
+        for i in np.flatnonzero(terminated | truncated).tolist():
             if done_count[i] < quota:
-                final = info["final_info"]
-                steps = int(final["episode_length"][i])
-                record = EpisodeRecord(
-                    row=int(i),
+                record = make_record(
+                    info["final_info"],
+                    i,
+                    method=name,
+                    case=i,
                     episode=int(done_count[i]),
-                    outcome=str(final["outcome"][i]),
-                    success=bool(final["is_success"][i]),
-                    steps=steps,
-                    episode_return=float(final["episode_return"][i]),
-                    planned_distance_m=float(final.get("planned_distance_m", np.full(n, np.nan))[i]),
-                    travelled_distance_m=float(final.get("travelled_distance_m", np.full(n, np.nan))[i]),
-                    decision_time_s=float(act_time[i] / steps),
+                    step_s=step_s,
+                    act_time_s=float(act_time[i]),
+                    metric_names=metric_names,
                 )
                 records.append(record)
                 if on_episode is not None:
                     on_episode(record)
             done_count[i] += 1
             act_time[i] = 0.0
-    records.sort(key=lambda r: (r.row, r.episode))
+    records.sort(key=lambda r: (r.case, r.episode))
     return records
 
 
-def summarize(records: list[EpisodeRecord]) -> dict[str, float]:
-    """Rate [%] of every outcome and the mean of the other metrics."""
+TERRAIN_OUTCOMES = ("success", "tip_over", "off_map", "timeout")
+"""The outcomes :func:`summarize` rates when it is not told the env's (the terrain envs')."""
+
+
+def summarize(records: list[EpisodeRecord], outcomes: Sequence[str] | None = None) -> dict[str, float]:
+    """Rate [%] of every outcome and the mean of the other metrics.
+
+    ``outcomes``: the env's (:func:`~navrl.eval.records.env_outcomes`); without it, the terrain
+    envs' outcomes. Any other outcome that occurred is rated too, so none goes missing.
+    """
     if not records:
         raise ValueError("summarize() needs at least one episode record")
-    outcomes = [r.outcome for r in records]
+    seen = [r.outcome for r in records]
+    names = list(dict.fromkeys([*(outcomes if outcomes is not None else TERRAIN_OUTCOMES), *seen]))
     out: dict[str, float] = {"episodes": float(len(records))}
-    for name in ("success", "tip_over", "off_map", "timeout"):
-        out[f"{name}_pct"] = 100.0 * outcomes.count(name) / len(records)
+    for name in names:
+        out[f"{name}_pct"] = 100.0 * seen.count(name) / len(records)
     for key in ("steps", "episode_return", "planned_distance_m", "travelled_distance_m", "decision_time_s"):
         out[f"mean_{key}"] = float(np.mean([getattr(r, key) for r in records]))
     return out
