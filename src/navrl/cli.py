@@ -48,13 +48,30 @@ def main(argv: list[str] | None = None) -> int:
     ev = sub.add_parser(
         "eval",
         help="evaluate policies on a test set and report the seeds' tables",
-        description="Evaluate policies on a test set. A policy spec is NAME[:ARG][@SENSING], e.g. ego-graph:5, "
-        "potential-field@zero; without @SENSING a planner runs with the sensing it corresponds to.",
+        description="Evaluate policies on a test set and write the env's tables (seed 000 and 003 for the terrain "
+        "envs, seed 002's per scenario for LidarNav) with 95 % intervals and paired tests. A policy spec is "
+        "NAME[:ARG][@SENSING], e.g. ego-graph:5, potential-field@zero, agent:NAME; without @SENSING a planner "
+        "runs with the sensing it corresponds to (in a --scenario: the scenario's), an agent with its own, in "
+        "the env it was trained in (its scenario; a contradicting --scenario / --env-option is refused).",
     )
     ev.add_argument("--policy", action="append", required=True, help="policy spec; repeat for several")
     ev.add_argument("--test-set", default="rough-terrain-100", help="shipped name or path of a test-set file")
     ev.add_argument("--env", default=None, help="env id (checked against the test set's)")
     ev.add_argument("--sensing", default=None, help="sensing for every policy without @SENSING")
+    ev.add_argument(
+        "--scenario",
+        action="append",
+        default=[],
+        help="env scenario (LidarNav: no-obstacles, range-15, lidar-15, lidar-15-down-10); repeat for several: "
+        "planners run in each, an agent in the one it was trained in",
+    )
+    ev.add_argument(
+        "--env-option",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="env option for every run, e.g. world.obstacles=5 (not one the test set fixes)",
+    )
     ev.add_argument("--trajectories", type=int, default=4, help="cases whose paths are plotted")
     ev.add_argument("--out", type=Path, default=None, help="run folder (default runs/eval-<test set>)")
 
@@ -212,18 +229,32 @@ def _demo(args: argparse.Namespace) -> int:
     if args.test_set is None:  # the whole main job: the other two protocols too
         _run_evaluations(available(MOOSE_DEMO_POLICIES), "moose-10x10", None, 4, out / "moose-10x10", "navrl demo")
         print(f"moose-10x10 report in {out / 'moose-10x10'}/")
-        from navrl.eval import lidar_nav_results
-
-        agents = [f"{s}={a}" for s, names in LIDAR_DEMO_AGENTS.items() for a in names if a in shipped]
-        lidar_nav_results.main(["--out", str(out / "lidar-nav-100"), *(f"--agent={a}" for a in agents)])
-        print(f"lidar-nav-100 table in {out / 'lidar-nav-100'}/")
+        agents = [f"agent:{a}" for names in LIDAR_DEMO_AGENTS.values() for a in names if a in shipped]
+        lidar = out / "lidar-nav-100"
+        _run_evaluations(
+            [*agents, "dwa"], "lidar-nav-100", None, 0, lidar, "navrl demo", scenarios=list(LIDAR_DEMO_AGENTS)
+        )
+        print(f"lidar-nav-100 table in {lidar}/")
     return 0
 
 
 def _eval(args: argparse.Namespace, argv: list[str] | None) -> int:
     out = args.out or Path("runs") / f"eval-{Path(args.test_set).stem}"
     command = "navrl " + " ".join(argv if argv is not None else sys.argv[1:])
-    _run_evaluations(args.policy, args.test_set, args.sensing, args.trajectories, out, command, env_id=args.env)
+    from navrl.agents.train import parse_overrides
+
+    options = parse_overrides(args.env_option)
+    _run_evaluations(
+        args.policy,
+        args.test_set,
+        args.sensing,
+        args.trajectories,
+        out,
+        command,
+        env_id=args.env,
+        scenarios=args.scenario,
+        env_options=options,
+    )
     print(f"report in {out}/")
     return 0
 
@@ -238,7 +269,10 @@ def _run_evaluations(
     *,
     env_id: str | None = None,
     full_tables: bool = True,
+    scenarios: list[str] | None = None,
+    env_options: dict[str, Any] | None = None,
 ) -> None:
+    """Evaluate every spec (in every scenario: planners in each, agents in their own), print and write the tables."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from navrl.eval.evaluate import evaluate
@@ -248,23 +282,54 @@ def _run_evaluations(
 
     test_set = load_test_set(test_set_name)
     planners = [make_policy(spec) for spec in specs]  # fail on a bad spec before any work
+    runs = _scenario_runs(planners, specs, scenarios or [])
     evaluations = []
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as bar:
-        for (policy, own_sensing), spec in zip(planners, specs, strict=True):
+        for scenario, (policy, own_sensing), spec in runs:
             run_sensing = sensing if sensing and "@" not in spec else own_sensing
-            task = bar.add_task(f"{policy.name:>16s} ({run_sensing})", total=len(test_set.cases))
+            if scenario is not None and "@" not in spec and not sensing and not hasattr(policy, "check_env"):
+                run_sensing = None  # a planner in a scenario: the scenario's sensing
+            overrides = {**(env_options or {}), **({"scenario": scenario} if scenario is not None else {})}
+            where = ", ".join(str(v) for v in (run_sensing, scenario) if v is not None) or "default"
+            task = bar.add_task(f"{policy.name:>16s} ({where})", total=len(test_set.cases))
             evaluations.append(
                 evaluate(
                     policy,
                     test_set,
                     sensing=run_sensing,
                     env_id=env_id,
+                    overrides=overrides,
                     trajectories=trajectories,
                     on_case=partial(_advance, bar, task),
                 )
             )
-    print_tables(evaluations, test_set.name, seed003=full_tables)
+    print_tables(evaluations, test_set.name, seed003=full_tables, env_id=test_set.env_id)
     write_report(out, evaluations, test_set=test_set, command=command, terrain_of=_terrain_lookup(test_set))
+
+
+def _scenario_runs(planners: list[Any], specs: list[str], scenarios: list[str]) -> list[tuple[str | None, Any, str]]:
+    """(scenario, (policy, sensing), spec) per run, grouped by scenario in the given order.
+
+    Without scenarios every spec runs once (an agent in the env it was trained in). With them a
+    planner runs in each, an agent in the one it was trained in (one trained without a scenario
+    option in each: evaluation refuses what differs from its training env).
+    """
+    if not scenarios:
+        return [(None, p, s) for p, s in zip(planners, specs, strict=True)]
+    for (policy, _), spec in zip(planners, specs, strict=True):
+        trained = getattr(policy, "env_options", {}).get("scenario") if hasattr(policy, "check_env") else None
+        if trained is not None and trained not in scenarios:
+            raise ValueError(
+                f"{spec} was trained in scenario {trained!r}; --scenario gives {', '.join(scenarios)} "
+                f"(add --scenario {trained} to evaluate it)"
+            )
+    runs: list[tuple[str | None, Any, str]] = []
+    for scenario in dict.fromkeys(scenarios):
+        for (policy, sensing), spec in zip(planners, specs, strict=True):
+            trained = getattr(policy, "env_options", {}).get("scenario") if hasattr(policy, "check_env") else None
+            if trained is None or trained == scenario:
+                runs.append((scenario, (policy, sensing), spec))
+    return runs
 
 
 def _advance(progress: Any, task: Any, _record: Any) -> None:
@@ -303,11 +368,13 @@ def _png(frame: np.ndarray) -> bytes:
 
 
 def _terrain_lookup(test_set: Any) -> Any:
-    """world id -> Terrain of a test set's worlds (for plots)."""
+    """world id -> Terrain of a test set's worlds (for plots); None for envs without terrain."""
     from navrl.core.config import build
     from navrl.worlds.generators import TerrainConfig
     from navrl.worlds.pool import WorldPool, WorldPoolConfig
 
+    if not hasattr(navrl.make_vec(test_set.env_id, num_envs=1).config, "terrain"):  # type: ignore[attr-defined]
+        return None
     options = test_set.env_options
     pool = WorldPool(build(TerrainConfig, options.get("terrain")), build(WorldPoolConfig, options.get("pool")), 1)
 
@@ -365,8 +432,14 @@ def _train_sensing(env_id: str, sensing: str | None, overrides: dict[str, Any]) 
 
 
 def _testset(args: argparse.Namespace) -> int:
-    from navrl.eval.test_sets import draw_test_set, generate_test_set, is_shipped_file, load_test_set, save_test_set
-    from navrl.eval.test_sets import shipped_path
+    from navrl.eval.test_sets import (
+        draw_test_set,
+        generate_test_set,
+        is_shipped_file,
+        load_test_set,
+        save_test_set,
+        shipped_path,
+    )
 
     if args.action == "show":
         if args.name is None:
