@@ -257,8 +257,8 @@ def test_lidar_matches_exact_ray_rectangle_intersection(world_id, which, offset,
     lidar = Lidar2DConfig(num_beams=beams)
     angles = lidar.beam_angles()
     out = np.empty((1, beams), np.float32)
-    cast_rays(grids, np.array([0]), np.array([x]), np.array([y]), np.array([theta]), np.cos(angles), np.sin(angles),
-              5.0, -30.0, -30.0, 0.5, out)  # fmt: skip
+    cast_rays(grids, -30.0, -30.0, 0.5, np.array([0]), np.array([x]), np.array([y]), np.array([theta]),
+              np.cos(angles), np.sin(angles), 5.0, out)  # fmt: skip
     origin = shapely.Point(x, y)
     for j, alpha in enumerate(angles):
         end = (x + 5.0 * math.cos(theta + alpha), y + 5.0 * math.sin(theta + alpha))

@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 
 from navrl.core.config import build, check_choice, check_range
 from navrl.robots.grid_yaw import GridYawVehicleConfig, attitude, next_pose, wrap_angle
-from navrl.worlds.terrain import sample_height_grad
+from navrl.worlds.terrain import heightmap_stack, sample_height_grad
 
 GRADIENTS = ("footprint", "point")
 MAX_DEPTH = 8
@@ -168,13 +168,11 @@ class EgoGraph:
             yaws.append(yaw)
         x_all, y_all, yaw_all = np.concatenate(xs, 1), np.concatenate(ys, 1), np.concatenate(yaws, 1)
         m = x_all.shape[1]
-        heights = info["heights"]
-        inv_cell = 1.0 / float(info["cell_m"])
-        ox, oy = (float(v) for v in info["origin"])
+        hm = heightmap_stack(info["heights"], info["cell_m"], info["origin"])
         world = np.ascontiguousarray(np.asarray(info["world"], np.int64))
         roll, pitch, z = np.empty(n * m), np.empty(n * m), np.empty(n * m)
-        attitude(heights, inv_cell, ox, oy, np.repeat(world, m), x_all.ravel(), y_all.ravel(), yaw_all.ravel(),
-                 vehicle.length_m, vehicle.width_m, roll, pitch, z)  # fmt: skip
+        nodes = x_all.ravel(), y_all.ravel(), yaw_all.ravel()
+        attitude(*hm, np.repeat(world, m), *nodes, *vehicle.footprint, roll, pitch, z)
         roll, pitch = roll.reshape(n, m), pitch.reshape(n, m)
         tilt = np.maximum(np.abs(roll), np.abs(pitch))
         lo, hi = float(info["edge_m"]), float(info["map_size_m"]) - float(info["edge_m"])
@@ -184,7 +182,7 @@ class EgoGraph:
             grad = np.sqrt(np.tan(roll) ** 2 + np.tan(pitch) ** 2)
         else:
             g = np.empty((n, m, 3))
-            sample_height_grad(heights, inv_cell, ox, oy, world, x_all, y_all, g)
+            sample_height_grad(*hm, world, x_all, y_all, g)
             grad = np.hypot(g[..., 1], g[..., 2])
         gx, gy = goal[:, :1], goal[:, 1:2]
         heading = np.abs(wrap_angle(np.arctan2(gy - y_all, gx - x_all) - yaw_all))

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numba as nb
@@ -41,7 +41,22 @@ from navrl.core.config import check_range
 from navrl.core.geometry import wrap_angle_scalar
 from navrl.core.kernels import batch_kernel
 from navrl.robots.grid_yaw import attitude
-from navrl.worlds.terrain import bilinear_at
+from navrl.worlds.terrain import HeightmapStack, bilinear_at
+
+
+class DriveLimits(NamedTuple):
+    """Speed, geometry and integration of the motion model, in the order :func:`drive` takes them (``*limits``)."""
+
+    max_speed: float
+    """Wheel speed at ``|a| = 1`` [m/s]."""
+    track: float
+    """Distance between the wheel groups [m]."""
+    climb_limit: float
+    """Steepest incline it can drive up [rad]."""
+    dt: float
+    """Duration of one action [s]."""
+    substeps: int
+    """Integration sub-steps per action."""
 
 
 @dataclass(frozen=True)
@@ -84,6 +99,14 @@ class DiffDriveConfig:
     def radius_m(self) -> float:
         """Half diagonal of the footprint: the robot is on the map while its centre is this far inside."""
         return 0.5 * math.hypot(self.length_m, self.width_m)
+
+    @property
+    def limits(self) -> DriveLimits:
+        """The motion model's parameters, as :func:`drive` takes them."""
+        return DriveLimits(
+            float(self.max_wheel_speed_mps), float(self.track_m), math.radians(self.climb_limit_deg),
+            float(self.step_duration_s), int(self.substeps),
+        )  # fmt: skip
 
 
 @batch_kernel(rows_arg="x")
@@ -141,9 +164,7 @@ def drive(
 
 
 def scaled_attitude(
-    stack: NDArray[np.float32],
-    inv_cell: float,
-    origin: tuple[float, float],
+    hm: HeightmapStack,
     world: NDArray[np.int64],
     scale: NDArray[np.float64],
     x: NDArray[np.float64],
@@ -158,8 +179,8 @@ def scaled_attitude(
     """
     n = len(x)
     roll, pitch, z = np.empty(n), np.empty(n), np.empty(n)
-    attitude(stack, inv_cell, *origin, world, *(np.ascontiguousarray(a, np.float64) for a in (x, y, yaw)),
-             config.length_m, config.width_m, roll, pitch, z)  # fmt: skip
+    pose = (np.ascontiguousarray(a, np.float64) for a in (x, y, yaw))
+    attitude(*hm, world, *pose, float(config.length_m), float(config.width_m), roll, pitch, z)
     if not np.all(scale == 1.0):
         roll = np.arctan(scale * np.tan(roll))
         pitch = np.arctan(scale * np.tan(pitch))
@@ -177,6 +198,7 @@ class DiffDriveRobot(Robot):
         self.radius_m = config.radius_m
         self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.blocked = np.zeros(0, np.int64)
+        self._limits = config.limits
 
     def bind(self, env: ComposedEnv) -> None:
         self.blocked = np.zeros(env.num_envs, np.int64)
@@ -186,9 +208,8 @@ class DiffDriveRobot(Robot):
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """(roll, pitch, z) of robots on the (scaled) worlds of ``rows`` (one row per pose) at (x, y, yaw)."""
         worlds: Any = env.worlds
-        p = worlds.pool
         world, scale = env.world[rows], worlds.scale[rows]
-        return scaled_attitude(p.stack, p.inv_cell, p.origin, world, scale, x, y, yaw, self.config)
+        return scaled_attitude(worlds.pool.heightmaps, world, scale, x, y, yaw, self.config)
 
     def place(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
         self.blocked[rows] = 0
@@ -196,14 +217,12 @@ class DiffDriveRobot(Robot):
         st.roll[rows], st.pitch[rows], st.z[rows] = self.attitude(env, rows, pose[:, 0], pose[:, 1], pose[:, 2])
 
     def step(self, env: ComposedEnv, actions: NDArray[np.float32]) -> NDArray[np.bool_]:
-        v, st, worlds = self.config, env.state, env.worlds
-        p = worlds.pool  # type: ignore[attr-defined]
+        st, worlds = env.state, env.worlds
         x, y, yaw = (np.ascontiguousarray(st.pose[:, k]) for k in range(3))
         left = np.ascontiguousarray(actions[:, 0])
         right = np.ascontiguousarray(actions[:, 1])
-        drive(p.stack, p.inv_cell, *p.origin, env.world, worlds.scale, x, y, yaw, left, right,  # type: ignore[attr-defined]
-              v.max_wheel_speed_mps, v.track_m, math.radians(v.climb_limit_deg), v.step_duration_s, int(v.substeps),
-              self.blocked)  # fmt: skip
+        hm, scale = worlds.pool.heightmaps, worlds.scale  # type: ignore[attr-defined]
+        drive(*hm, env.world, scale, x, y, yaw, left, right, *self._limits, self.blocked)
         st.pose = np.stack([x, y, yaw], axis=1)
         st.roll, st.pitch, st.z = self.attitude(env, slice(None), x, y, yaw)
         return inside(worlds.bounds_m, self.radius_m, x, y)

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numba as nb
@@ -35,6 +35,15 @@ from navrl.worlds.terrain import bilinear_at
 
 FORWARD, RIGHT, LEFT = 0, 1, 2
 ACTION_NAMES = ("forward", "right", "left")
+
+
+class Footprint(NamedTuple):
+    """Wheel-contact rectangle of a vehicle, in the order :func:`attitude` takes it (``*footprint``)."""
+
+    length: float
+    """Front-to-rear contact distance [m]."""
+    width: float
+    """Left-to-right contact distance [m]."""
 
 
 @dataclass(frozen=True)
@@ -66,6 +75,10 @@ class GridYawVehicleConfig:
     def radius_m(self) -> float:
         """Half diagonal of the footprint: the vehicle is on the map while its centre is this far inside."""
         return 0.5 * math.hypot(self.length_m, self.width_m)
+
+    @property
+    def footprint(self) -> Footprint:
+        return Footprint(float(self.length_m), float(self.width_m))
 
     def action_table(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(yaw change [rad], advance [m]) for actions forward, right, left."""
@@ -151,9 +164,9 @@ class GridYawRobot(Robot):
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """(roll, pitch, z) of robots on the worlds of ``rows`` (one row per pose) at (x, y, yaw)."""
         roll, pitch, z = np.empty(len(x)), np.empty(len(x)), np.empty(len(x))
-        p, v = env.worlds.pool, self.config  # type: ignore[attr-defined]
-        attitude(p.stack, p.inv_cell, *p.origin, env.world[rows], *(np.ascontiguousarray(a) for a in (x, y, yaw)),
-                 v.length_m, v.width_m, roll, pitch, z)  # fmt: skip
+        pose = (np.ascontiguousarray(a) for a in (x, y, yaw))
+        hm = env.worlds.pool.heightmaps  # type: ignore[attr-defined]
+        attitude(*hm, env.world[rows], *pose, *self.config.footprint, roll, pitch, z)
         return roll, pitch, z
 
     def place(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import gymnasium as gym
 import numba as nb
@@ -22,7 +23,7 @@ from numpy.typing import NDArray
 from navrl.core.composed import ComposedEnv, Sensor
 from navrl.core.config import check_choice, check_range
 from navrl.core.kernels import batch_kernel
-from navrl.worlds.terrain import bilinear_at
+from navrl.worlds.terrain import bilinear, grid_coords
 
 PLACEMENTS = ("centered", "ahead")
 
@@ -58,6 +59,19 @@ class ElevationPatchConfig:
         u = centres if self.placement == "ahead" else centres - 0.5 * self.size_m
         v = 0.5 * self.size_m - centres
         return u.astype(np.float64), v.astype(np.float64)
+
+
+class PatchGeometry(NamedTuple):
+    """Where the patch samples and how, in the order :func:`sample_patch` takes it (``*geometry``)."""
+
+    u: NDArray[np.float64]
+    """Body-frame forward coordinate of every sample row [m]."""
+    v: NDArray[np.float64]
+    """Body-frame left coordinate of every sample column [m]."""
+    clip: float
+    """Relative heights are clipped to [-clip, clip] [m]."""
+    bilinear: bool
+    """Bilinear interpolation (True) or the nearest grid point."""
 
 
 @nb.njit(cache=True, inline="always")
@@ -103,13 +117,13 @@ def sample_patch(
     u: NDArray[np.float64],
     v: NDArray[np.float64],
     clip: float,
-    bilinear: bool,
+    use_bilinear: bool,
     out: NDArray[np.float32],
 ) -> None:
     """``out[m, i, j]`` = height at body (u[i], v[j]) of vehicle m minus z[m], clipped.
 
     The hot path of local-range sensing: sample positions form an affine grid in heightmap
-    units and are stepped incrementally; ``bilinear=False`` reads the nearest grid point.
+    units and are stepped incrementally; ``use_bilinear=False`` reads the nearest grid point.
     """
     ny, nx = stack.shape[1], stack.shape[2]
     reach = (max(abs(u[0]), abs(u[-1])) + max(abs(v[0]), abs(v[-1]))) * inv_cell + 2.0
@@ -117,18 +131,17 @@ def sample_patch(
         h = stack[world[m]]
         c = math.cos(yaw[m]) * inv_cell
         s = math.sin(yaw[m]) * inv_cell
-        gx0 = (x[m] - ox) * inv_cell
-        gy0 = (y[m] - oy) * inv_cell
+        gx0, gy0 = grid_coords(inv_cell, ox, oy, x[m], y[m])
         zm = z[m] + 0.0 * _touch_footprint(h, gx0, gy0, c, s, u, v)
-        if bilinear or not (reach <= gx0 <= nx - 1 - reach and reach <= gy0 <= ny - 1 - reach):
+        if use_bilinear or not (reach <= gx0 <= nx - 1 - reach and reach <= gy0 <= ny - 1 - reach):
             for i in range(u.shape[0]):  # general path: clamped to the map, either interpolation
                 bx = gx0 + c * u[i]
                 by = gy0 + s * u[i]
                 for j in range(v.shape[0]):
                     fx = bx - s * v[j]
                     fy = by + c * v[j]
-                    if bilinear:
-                        zz = bilinear_at(h, 1.0, 0.0, 0.0, fx, fy)
+                    if use_bilinear:
+                        zz = bilinear(h, fx, fy)
                     else:
                         zz = h[min(max(int(fy + 0.5), 0), ny - 1), min(max(int(fx + 0.5), 0), nx - 1)]
                     out[m, i, j] = min(max(zz - zm, -clip), clip)
@@ -160,7 +173,8 @@ class ElevationPatchSensor(Sensor):
 
     def __init__(self, config: ElevationPatchConfig) -> None:
         self.config = config
-        self._u, self._v = config.body_offsets()
+        u, v = config.body_offsets()
+        self._geometry = PatchGeometry(u, v, float(config.clip_m), config.interpolation == "bilinear")
         self.patch = np.zeros((0, 1, config.cells, config.cells), np.float32)
         self._shared = False
 
@@ -187,7 +201,7 @@ class ElevationPatchSensor(Sensor):
     def _sample(self, env: ComposedEnv, rows: NDArray[np.int64] | None) -> None:
         sel = slice(None) if rows is None else rows
         pose, world = env.pose[sel], env.world[sel]
-        c, k = self.config, self.config.cells
+        k = self.config.cells
         if rows is None:  # a new buffer each step: the last one was handed out as an observation
             self.patch = np.empty_like(self.patch)
             self._shared = False
@@ -197,8 +211,7 @@ class ElevationPatchSensor(Sensor):
         out = self.patch[:, 0] if rows is None else np.empty((len(pose), k, k), np.float32)
         x, y, yaw = (np.ascontiguousarray(pose[:, column]) for column in range(3))
         z = env.height[sel].copy()
-        p = env.worlds.pool  # type: ignore[attr-defined]
-        sample_patch(p.stack, p.inv_cell, *p.origin, world, x, y, yaw, z, self._u, self._v, c.clip_m,
-                     c.interpolation == "bilinear", out)  # fmt: skip
+        hm = env.worlds.pool.heightmaps  # type: ignore[attr-defined]
+        sample_patch(*hm, world, x, y, yaw, z, *self._geometry, out)
         if rows is not None:
             self.patch[rows, 0] = out

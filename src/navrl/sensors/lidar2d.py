@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 from navrl.core.composed import ComposedEnv, Sensor
 from navrl.core.config import check_range
 from navrl.core.kernels import batch_kernel
+from navrl.worlds.occupancy import cell_coords
 
 NO_HIT = -1.0
 """Range reported by a beam or sector that hits nothing within the maximum range."""
@@ -160,6 +161,9 @@ def _traverse(g: NDArray[np.uint8], px: float, py: float, dx: float, dy: float, 
 @batch_kernel("x", min_parallel=16)
 def cast_rays(
     grids: NDArray[np.uint8],
+    x0: float,
+    y0: float,
+    resolution: float,
     world: NDArray[np.int64],
     x: NDArray[np.float64],
     y: NDArray[np.float64],
@@ -167,9 +171,6 @@ def cast_rays(
     cos_beam: NDArray[np.float64],
     sin_beam: NDArray[np.float64],
     max_range: float,
-    x0: float,
-    y0: float,
-    resolution: float,
     out: NDArray[np.float32],
 ) -> None:
     """Ranges ``out[k, j]`` [m] of beam j of robot k on ``grids[world[k]]``; -1 where nothing is hit.
@@ -182,8 +183,7 @@ def cast_rays(
     reach = max_range / resolution  # [cells]
     for k in nb.prange(x.shape[0]):
         g = grids[world[k]]
-        px = (x[k] - x0) / resolution
-        py = (y[k] - y0) / resolution
+        px, py = cell_coords(x0, y0, resolution, x[k], y[k])
         ct, st = math.cos(theta[k]), math.sin(theta[k])
         ix0, iy0 = math.floor(px), math.floor(py)
         blocked = 0 <= ix0 < nx and 0 <= iy0 < ny and g[iy0, ix0] != 0
@@ -234,7 +234,6 @@ class PlanarLidarSensor(Sensor):
 
     def _sense(self, env: ComposedEnv, rows: NDArray[np.int64] | None) -> None:
         c, worlds = self.config, env.worlds
-        w = worlds.config  # type: ignore[attr-defined]
         sel = self._rows if rows is None else rows
         pose = env.pose[sel]
         ranges = np.full((len(sel), c.num_beams), NO_HIT, np.float32)
@@ -242,8 +241,8 @@ class PlanarLidarSensor(Sensor):
         if near.size:
             x, y, theta = (np.ascontiguousarray(pose[near, j]) for j in range(3))
             out = np.empty((near.size, c.num_beams), np.float32)
-            cast_rays(worlds.grids, env.world[sel[near]], x, y, theta, self._cos_beam, self._sin_beam,  # type: ignore[attr-defined]
-                      c.max_range_m, *w.origin, w.resolution_m, out)  # fmt: skip
+            beams = self._cos_beam, self._sin_beam, c.max_range_m
+            cast_rays(*worlds.occupancy, env.world[sel[near]], x, y, theta, *beams, out)  # type: ignore[attr-defined]
             ranges[near] = out
         if self._factor > 1:
             scan = np.empty((len(sel), c.outputs), np.float32)

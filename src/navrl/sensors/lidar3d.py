@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numba as nb
 import numpy as np
@@ -30,6 +30,7 @@ from navrl.core.composed import ComposedEnv, Sensor
 from navrl.core.config import check_range
 from navrl.core.geometry import rotation_matrix
 from navrl.core.kernels import batch_kernel
+from navrl.worlds.terrain import grid_coords
 
 
 @dataclass(frozen=True)
@@ -129,8 +130,7 @@ def cast_ray(
 ) -> float:
     """Distance along the unit ray (d) from p to the first crossing of the scaled bilinear surface; -1 if none."""
     ny, nx = h.shape
-    u0 = (px - ox) * inv_cell
-    v0 = (py - oy) * inv_cell
+    u0, v0 = grid_coords(inv_cell, ox, oy, px, py)
     if not (0.0 <= u0 <= nx - 1.0 and 0.0 <= v0 <= ny - 1.0):
         return -1.0
     du = dx * inv_cell
@@ -202,6 +202,19 @@ def cast_ray(
             return -1.0
 
 
+class LidarBeams(NamedTuple):
+    """Beam pattern and range, in the order :func:`cast_lidar` takes them (``*beams``)."""
+
+    directions: NDArray[np.float64]
+    """(beams, 3) unit directions in the body frame."""
+    mount_height: float
+    """Height of the sensor above the wheel-contact plane [m]."""
+    max_range: float
+    """Maximum range [m]."""
+    no_hit_value: float
+    """Reading of a beam that hits nothing within range."""
+
+
 @batch_kernel(rows_arg="x")
 def cast_lidar(
     stack: NDArray[np.float32],
@@ -257,7 +270,9 @@ class HeightmapLidarSensor(Sensor):
     def __init__(self, config: Lidar3DConfig) -> None:
         self.config = config
         self.fields = (("lidar", config.beams),)
-        self._directions = config.directions()
+        self._beams = LidarBeams(
+            config.directions(), float(config.mount_height_m), float(config.max_range_m), float(config.no_hit_value)
+        )
         self.readings = np.zeros((0, config.beams), np.float32)
 
     def bind(self, env: ComposedEnv) -> None:
@@ -282,10 +297,7 @@ class HeightmapLidarSensor(Sensor):
         p = worlds.pool  # type: ignore[attr-defined]
         pose = env.pose[sel]
         out = np.empty((len(pose), c.beams), np.float32)
-        cast_lidar(p.stack, p.inv_cell, *p.origin, np.ascontiguousarray(env.world[sel]),
-                   np.ascontiguousarray(worlds.scale[sel]),  # type: ignore[attr-defined]
-                   *(np.ascontiguousarray(pose[:, k]) for k in range(2)), np.ascontiguousarray(env.height[sel]),
-                   np.ascontiguousarray(env.roll[sel]), np.ascontiguousarray(env.pitch[sel]),
-                   np.ascontiguousarray(pose[:, 2]), self._directions, c.mount_height_m, c.max_range_m,
-                   c.no_hit_value, out)  # fmt: skip
+        columns = (pose[:, 0], pose[:, 1], env.height[sel], env.roll[sel], env.pitch[sel], pose[:, 2])
+        cast_lidar(*p.heightmaps, np.ascontiguousarray(env.world[sel]), np.ascontiguousarray(worlds.scale[sel]),  # type: ignore[attr-defined]
+                   *(np.ascontiguousarray(a) for a in columns), *self._beams, out)  # fmt: skip
         return out

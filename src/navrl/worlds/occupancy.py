@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
@@ -138,16 +139,40 @@ def rasterize(grids: NDArray[np.uint8], rows: NDArray[np.int64], cells: NDArray[
                     g[iy, ix] = 1
 
 
+class OccupancyStack(NamedTuple):
+    """Equally shaped occupancy grids and their geometry, in the order the grid kernels take them.
+
+    Kernels are called with ``kernel(*occ, world, ...)`` (numba's parallel kernels cannot take
+    tuples of arrays; see :class:`navrl.worlds.terrain.HeightmapStack`).
+    """
+
+    grids: NDArray[np.uint8]
+    """(P, H, W) grids, ``grids[w, iy, ix]`` (1 = obstacle)."""
+    x0: float
+    """World x of the left edge of column 0 [m]."""
+    y0: float
+    """World y of the lower edge of row 0 [m]."""
+    resolution: float
+    """Cell size [m]."""
+
+
+@nb.njit(cache=True, inline="always")
+def cell_coords(x0: float, y0: float, resolution: float, x: float, y: float) -> tuple[float, float]:
+    """Fractional (column, row) of the world point (x, y) [m] on an occupancy grid (cell ``ix`` spans
+    ``[ix, ix + 1)``): the one place the world-to-grid map of the occupancy kernels is written."""
+    return (x - x0) / resolution, (y - y0) / resolution
+
+
 @batch_kernel("x", min_parallel=256)
 def disc_clearance(
     grids: NDArray[np.uint8],
+    x0: float,
+    y0: float,
+    resolution: float,
     world: NDArray[np.int64],
     x: NDArray[np.float64],
     y: NDArray[np.float64],
     radius: float,
-    x0: float,
-    y0: float,
-    resolution: float,
     out: NDArray[np.bool_],
 ) -> None:
     """``out[k]``: the disc of ``radius`` [m] at (x[k], y[k]) touches no occupied cell of ``grids[world[k]]``.
@@ -158,8 +183,7 @@ def disc_clearance(
     r2 = radius * radius
     for k in nb.prange(x.shape[0]):
         g = grids[world[k]]
-        px = (x[k] - x0) / resolution
-        py = (y[k] - y0) / resolution
+        px, py = cell_coords(x0, y0, resolution, x[k], y[k])
         rc = radius / resolution
         ix_lo = max(math.floor(px - rc), 0)
         ix_hi = min(math.floor(px + rc), nx - 1)

@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from navrl.core.config import check_range
 from navrl.worlds.generators import TerrainConfig, generate_terrain
-from navrl.worlds.terrain import Terrain
+from navrl.worlds.terrain import HeightmapStack, Terrain
 
 
 @dataclass(frozen=True)
@@ -114,6 +114,11 @@ class WorldPool:
 
     def world_id_at(self, phys: int) -> int:
         return int(self._world_of[phys])
+
+    @property
+    def heightmaps(self) -> HeightmapStack:
+        """The stack and its grid, the first arguments of every terrain kernel (``kernel(*pool.heightmaps, ...)``)."""
+        return HeightmapStack(self.stack, self.inv_cell, self.origin[0], self.origin[1])
 
     def terrain(self, phys: int) -> Terrain:
         """The world at physical index ``phys`` as a :class:`Terrain` (a view, no copy)."""

@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 
 from navrl.core.composed import ComposedEnv, WorldSource
 from navrl.worlds.generators import TerrainConfig
-from navrl.worlds.occupancy import OccupancyWorldConfig, disc_clearance, obstacle_cells, rasterize
+from navrl.worlds.occupancy import OccupancyStack, OccupancyWorldConfig, disc_clearance, obstacle_cells, rasterize
 from navrl.worlds.pool import WorldPool, WorldPoolConfig
 from navrl.worlds.terrain import Terrain
 
@@ -101,14 +101,18 @@ class OccupancyWorlds(WorldSource):
     def world_id(self, env: ComposedEnv, row: int) -> int:
         return int(self.world_ids[row])
 
+    @property
+    def occupancy(self) -> OccupancyStack:
+        """Every robot's grid and the grid geometry, the first arguments of the grid kernels (``*occupancy``)."""
+        x0, y0 = self.config.origin
+        return OccupancyStack(self.grids, float(x0), float(y0), float(self.config.resolution_m))
+
     def free(
         self, grid_rows: NDArray[np.int64], x: NDArray[np.float64], y: NDArray[np.float64], radius: float
     ) -> NDArray[np.bool_]:
         """Whether discs of ``radius`` at (x, y) on grids ``grid_rows`` touch no obstacle."""
-        w = self.config
         out = np.empty(len(x), np.bool_)
-        disc_clearance(self.grids, grid_rows, np.ascontiguousarray(x), np.ascontiguousarray(y), radius,
-                       *w.origin, w.resolution_m, out)  # fmt: skip
+        disc_clearance(*self.occupancy, grid_rows, np.ascontiguousarray(x), np.ascontiguousarray(y), radius, out)
         return out
 
     def collides(self, env: ComposedEnv, x: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.bool_]:

@@ -6,13 +6,16 @@ bilinear. The map covers ``[origin_x, origin_x + (W - 1) * cell_m]`` in x and th
 Queries outside the map clamp to the border (callers detect leaving the map themselves).
 
 Kernels are numba functions over a *stack* of equally shaped heightmaps ``(P, H, W)`` with one
-world index per query, so a batch of robots on a shared pool of worlds is sampled in one call.
-The scalar :func:`bilinear_at` is exported for other kernels (robots, sensors) to inline.
+world index per query, so a batch of robots on a shared pool of worlds is sampled in one call;
+they take the stack and its grid first, as a :class:`HeightmapStack` unpacks (``kernel(*hm, ...)``).
+The scalars :func:`grid_coords` (world to grid), :func:`bilinear` and :func:`bilinear_at` are
+exported for other kernels (robots, sensors) to inline, so the lookup is written once.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
@@ -23,12 +26,45 @@ from navrl.core.kernels import batch_kernel
 F32 = np.float32
 
 
+class HeightmapStack(NamedTuple):
+    """A stack of equally shaped heightmaps and their grid, in the order the terrain kernels take them.
+
+    ``heights[w, iy, ix]`` is the height [m] of world ``w`` at ``(ox + ix / inv_cell, oy + iy / inv_cell)``.
+    Kernels are called with ``kernel(*hm, world, ...)``: numba's parallel kernels cannot take
+    tuples of arrays (a ``prange`` body reaching an array through a tuple argument loses its
+    writes and is 100x slower, numba issues #2651 and #7135), so the tuple is unpacked at the call.
+    """
+
+    heights: NDArray[np.float32]
+    """(P, H, W) heights [m]."""
+    inv_cell: float
+    """1 / grid spacing [1/m]."""
+    ox: float
+    """World x of column 0 [m]."""
+    oy: float
+    """World y of row 0 [m]."""
+
+
+def heightmap_stack(heights: NDArray[np.float32], cell_m: float, origin: tuple[float, float]) -> HeightmapStack:
+    """The :class:`HeightmapStack` of ``heights`` (P, H, W) with spacing ``cell_m`` [m] and ``origin`` [m]."""
+    return HeightmapStack(heights, 1.0 / float(cell_m), float(origin[0]), float(origin[1]))
+
+
 @nb.njit(cache=True, inline="always")
-def bilinear_at(h: NDArray[np.float32], inv_cell: float, ox: float, oy: float, x: float, y: float) -> float:
-    """Height of the bilinear surface of the 2D grid ``h`` at (x, y), clamped to the map."""
+def grid_coords(inv_cell: float, ox: float, oy: float, x: float, y: float) -> tuple[float, float]:
+    """Fractional (column, row) of the world point (x, y) [m] on a heightmap grid (not clamped).
+
+    The one place the world-to-grid map of the heightmap kernels is written.
+    """
+    return (x - ox) * inv_cell, (y - oy) * inv_cell
+
+
+@nb.njit(cache=True, inline="always")
+def bilinear(h: NDArray[np.float32], gx: float, gy: float) -> float:
+    """Height of the bilinear surface of the 2D grid ``h`` at grid coordinates (gx, gy), clamped to the map."""
     ny, nx = h.shape
-    fx = min(max((x - ox) * inv_cell, 0.0), nx - 1.0)
-    fy = min(max((y - oy) * inv_cell, 0.0), ny - 1.0)
+    fx = min(max(gx, 0.0), nx - 1.0)
+    fy = min(max(gy, 0.0), ny - 1.0)
     ix = min(int(fx), nx - 2)
     iy = min(int(fy), ny - 2)
     tx = fx - ix
@@ -41,13 +77,19 @@ def bilinear_at(h: NDArray[np.float32], inv_cell: float, ox: float, oy: float, x
 
 
 @nb.njit(cache=True, inline="always")
+def bilinear_at(h: NDArray[np.float32], inv_cell: float, ox: float, oy: float, x: float, y: float) -> float:
+    """Height of the bilinear surface of the 2D grid ``h`` at world (x, y) [m], clamped to the map."""
+    gx, gy = grid_coords(inv_cell, ox, oy, x, y)
+    return bilinear(h, gx, gy)
+
+
+@nb.njit(cache=True, inline="always")
 def bilinear_grad_at(
     h: NDArray[np.float32], inv_cell: float, ox: float, oy: float, x: float, y: float
 ) -> tuple[float, float, float]:
     """(height, dh/dx, dh/dy) of the bilinear surface at (x, y); the gradient is zero off the map."""
     ny, nx = h.shape
-    rx = (x - ox) * inv_cell
-    ry = (y - oy) * inv_cell
+    rx, ry = grid_coords(inv_cell, ox, oy, x, y)
     inside_x = 0.0 <= rx <= nx - 1.0
     inside_y = 0.0 <= ry <= ny - 1.0
     fx = min(max(rx, 0.0), nx - 1.0)
@@ -155,9 +197,8 @@ class Terrain:
         flat_x = np.ascontiguousarray(xb.reshape(1, -1))
         flat_y = np.ascontiguousarray(yb.reshape(1, -1))
         out = np.empty((1, flat_x.shape[1], 3))
-        sample_height_grad(
-            self.heights[None], 1.0 / self.cell_m, *self.origin, np.zeros(1, np.int64), flat_x, flat_y, out
-        )
+        hm = heightmap_stack(self.heights[None], self.cell_m, self.origin)
+        sample_height_grad(*hm, np.zeros(1, np.int64), flat_x, flat_y, out)
         return out[0], shape
 
     def height(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
