@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from navrl.core.config import check_range
+from navrl.planners.reads import Reads
 from navrl.robots.grid_yaw import FORWARD, LEFT, RIGHT, wrap_angle
 
 _SQRT2 = math.sqrt(2.0)
@@ -450,10 +451,14 @@ class _World:
 
 
 # ---------------------------------------------------------------------------------------- planner
+_GRID_KEYS = ("pose", "goal", "new_episode", "heights", "world", "world_id", "cell_m", "origin")
+"""``planner_info`` keys A* reads on every robot: the whole terrain grid of the robot's world among them."""
+
+
 class AStar:
     """Seed 003's A* baseline: plan a least-cost path on the full terrain map, then follow it.
 
-    Knows: **the whole map**. A* is the one baseline that sees the full terrain grid
+    Knows (:attr:`reads`): **the whole map**. A* is the one baseline that sees the full terrain grid
     (privileged: ``info["heights"]`` of the robot's world), besides the pose and the goal. It
     reads only ``info`` from :meth:`RoughTerrainEnv.planner_info` and ignores ``obs``.
 
@@ -475,6 +480,10 @@ class AStar:
     """
 
     name = "a-star"
+    reads = (
+        Reads("navrl/RoughTerrain-v0", info=_GRID_KEYS),
+        Reads("navrl/Moose-v0", info=(*_GRID_KEYS, "drive", "height_scale", "vehicle")),
+    )
     privileged = True
     """Sees the whole map: reports mark its results "(full map)"."""
 

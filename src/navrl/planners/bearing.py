@@ -12,11 +12,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from navrl.core.composed import ObsField, field_of
+from navrl.planners.reads import Reads, fields_of, observed
 from navrl.robots.grid_yaw import FORWARD, LEFT, RIGHT
-
-GOAL_BEARING = ObsField("state", slice(2, 3))
-"""Where ``navrl/RoughTerrain-v0`` keeps the angle to the goal, for callers that pass no env info."""
 
 
 def _state(obs: Any) -> NDArray[np.float32]:
@@ -31,14 +28,14 @@ class BearingOnly:
     """
 
     name = "bearing-only"
+    reads = (Reads("navrl/RoughTerrain-v0", obs=("goal_bearing",)),)
+    privileged = False
 
     def __init__(self, turn_step_deg: float = 15.0) -> None:
         self.threshold = math.radians(turn_step_deg) / 2
 
     def act(self, obs: Any, info: Any = None) -> NDArray[np.int64]:
-        fields = info.get("observation_fields", {}) if isinstance(info, dict) else {}
-        where = fields.get("goal_bearing", GOAL_BEARING)
-        bearing = field_of(obs if isinstance(obs, dict) or where.key is None else {"state": obs}, where)[..., 0]
+        bearing = observed(obs, fields_of(info), "goal_bearing", type(self).__name__)[..., 0]
         return np.where(bearing > self.threshold, LEFT, np.where(bearing < -self.threshold, RIGHT, FORWARD))
 
 
@@ -46,6 +43,9 @@ class RandomPolicy:
     """Uniformly random actions from its own seeded generator. Knows nothing."""
 
     name = "random"
+    reads = (Reads("navrl/RoughTerrain-v0"),)
+    """Nothing but the number of rows."""
+    privileged = False
 
     def __init__(self, n_actions: int = 3, seed: int = 0) -> None:
         self.n_actions = n_actions

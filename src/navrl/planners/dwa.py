@@ -17,8 +17,8 @@ Each decision, for every robot:
    + velocity_weight * v / v_max``; the best admissible pair is commanded. With none admissible
    the robot turns in place towards the goal.
 
-**Knows**: its pose and last command (observation columns 0-4: the seed's robot knows its
-position), the lidar values (the rest of the observation) with their directions
+**Knows** (:attr:`DWA.reads`): its pose and last command (observation fields ``pose`` and
+``command``: the seed's robot knows its position), the lidar values (field ``lidar``) with their directions
 (``info["lidar_angles"]``, ``info["lidar_sector_rad"]``), the goal (``info["goal"]``), its
 radius, velocity limits and step (``info["vehicle"]``). Not the occupancy grid.
 
@@ -45,6 +45,7 @@ from navrl.core.composed import field_of
 from navrl.core.config import build, check_range
 from navrl.core.geometry import wrap_angle_scalar
 from navrl.core.kernels import batch_kernel
+from navrl.planners.reads import Reads
 
 _ARC_STEP_RAD = math.radians(4.0)
 """Spacing of the points a min-pooled sector is spread over."""
@@ -100,6 +101,13 @@ class DWA:
     """Batched Dynamic Window Approach over the lidar of ``navrl/LidarNav-v0`` (see the module docstring)."""
 
     name = "dwa"
+    reads = (
+        Reads(
+            "navrl/LidarNav-v0",
+            obs=("pose", "command", "lidar"),
+            info=("goal", "vehicle", "lidar_angles", "lidar_sector_rad"),
+        ),
+    )
     privileged = False
 
     def __init__(self, config: DWAConfig | dict[str, Any] | None = None) -> None:
@@ -110,13 +118,13 @@ class DWA:
         if info is None or "lidar_angles" not in info:
             raise ValueError("DWA needs the env's planner_info() (lidar_angles, goal, vehicle) as act()'s info")
         obs = np.asarray(obs, np.float64)
-        first, end = info["lidar_columns"]
         fields = info["observation_fields"]
-        if obs.ndim != 2 or obs.shape[1] != end:
-            raise ValueError(f"DWA expects observations of shape (N, {end}); got {obs.shape}")
+        width = int(fields["lidar"].columns.stop)  # the lidar is the last field
+        if obs.ndim != 2 or obs.shape[1] != width:
+            raise ValueError(f"DWA expects observations of shape (N, {width}); got {obs.shape}")
         c, vehicle = self.config, info["vehicle"]
         offsets, source = self._spread(np.asarray(info["lidar_angles"]), float(info["lidar_sector_rad"]))
-        ranges = np.ascontiguousarray(obs[:, first:end][:, source])
+        ranges = np.ascontiguousarray(field_of(obs, fields["lidar"])[:, source])
         out = np.empty((obs.shape[0], 2), np.float32)
         dt = vehicle.step_duration_s
         v_lo, v_hi = vehicle.linear_speed_mps

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.config import build, check_choice, check_range
+from navrl.planners.reads import Reads
 from navrl.robots.grid_yaw import GridYawVehicleConfig, attitude, next_pose, wrap_angle
 from navrl.worlds.terrain import heightmap_stack, sample_height_grad
 
@@ -80,7 +81,7 @@ class EgoGraphPlan:
 class EgoGraph:
     """Seed 000's Baseline-2: the first action of the cheapest safe ``depth``-step path.
 
-    **Knows**, from ``info`` (:meth:`RoughTerrainEnv.planner_info`): its pose ``pose`` and the
+    **Knows** (:attr:`reads`), from ``info`` (:meth:`RoughTerrainEnv.planner_info`): its pose ``pose`` and the
     goal ``goal`` (to compute the angle to the goal at nodes it has not visited; the seed's
     vehicle knows that angle at its own pose), its motion model ``vehicle``, the limits
     ``max_tilt_deg``, ``map_size_m`` and ``edge_m``, and the terrain ``heights[world]`` (with
@@ -128,6 +129,15 @@ class EgoGraph:
     """
 
     name = "ego-graph"
+    reads = (
+        Reads(
+            "navrl/RoughTerrain-v0",
+            info=_INFO_KEYS,
+            note="heights only at the wheel contacts of its expanded nodes (within depth steps of the vehicle)",
+        ),
+    )
+    privileged = False
+    """It reads the terrain only where its nodes' wheels touch it, not the whole map."""
 
     def __init__(self, config: EgoGraphConfig | dict[str, Any] | None = None) -> None:
         self.config = build(EgoGraphConfig, config)

@@ -19,7 +19,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.config import build, check_choice, check_range
-from navrl.planners.potential_field import zero_range_state
+from navrl.planners.potential_field import ZERO_RANGE_FIELDS, zero_range_state
+from navrl.planners.reads import Reads
 from navrl.robots.grid_yaw import FORWARD, LEFT, RIGHT
 from navrl.sensors.goal import goal_bearing
 
@@ -96,9 +97,10 @@ class GreedyConfig:
 class Greedy:
     """Seed 003's greedy controller (III-B) with recovery and stuck escape, batched over robots.
 
-    **Knows** what seed 003's robot gets from its IMU and GPS: roll, pitch [rad, within
-    (-pi/2, pi/2)] and the angle from the heading to the goal [rad, in [-pi, pi)] — observation
-    columns 0, 1, 2 of a ``Box`` ``(N, >=3)`` or of a ``Dict``'s ``"state"`` — and its position
+    **Knows** what seed 003's robot gets from its IMU and GPS (:attr:`reads`): roll, pitch [rad,
+    within (-pi/2, pi/2)] and the angle from the heading to the goal [rad, in [-pi, pi)] — the
+    observation fields ``roll``, ``pitch``, ``goal_bearing`` (located as
+    :func:`~navrl.planners.potential_field.zero_range_state` says) — and its position
     (x, y) [m], columns 0 and 1 of ``info["pose"]`` (the GPS; the yaw column is not read).
     ``info["new_episode"]`` (N,) tells it which rows began a new episode, so their memory is
     cleared. Nothing else (no terrain, no goal position: the angle to it comes from the
@@ -160,6 +162,11 @@ class Greedy:
     """
 
     name = "greedy"
+    reads = (
+        Reads("navrl/RoughTerrain-v0", obs=ZERO_RANGE_FIELDS, info=("pose", "new_episode")),
+        Reads("navrl/Moose-v0", info=("drive", "pose", "goal", "roll", "pitch", "vehicle", "new_episode")),
+    )
+    privileged = False
 
     def __init__(self, config: GreedyConfig | dict[str, Any] | None = None) -> None:
         self.config = build(GreedyConfig, config)
@@ -191,7 +198,7 @@ class Greedy:
             heading_threshold = math.radians(self.config.drive_heading_threshold_deg)
             incline = math.radians(self.config.drive_inclination_threshold_deg)
         else:
-            s = zero_range_state(obs, type(self).__name__)
+            s = zero_range_state(obs, type(self).__name__, info)
             heading_threshold, incline = self._heading, self._incline
         n = len(s)
         xy, new = _gps(info, n)

@@ -19,24 +19,32 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.config import build, check_range
+from navrl.planners.reads import Reads, fields_of, observed
 from navrl.robots.grid_yaw import wrap_angle
 
+ZERO_RANGE_FIELDS = ("roll", "pitch", "goal_bearing")
+"""The observation fields zero-range sensing gives: roll, pitch, angle to goal [rad]."""
 
-def zero_range_state(obs: Any, who: str) -> NDArray[np.float64]:
-    """Columns roll, pitch, angle to goal [rad] of ``obs`` (a ``(N, >=3)`` array or a Dict with "state").
 
+def zero_range_state(obs: Any, who: str, info: Any = None) -> NDArray[np.float64]:
+    """Fields roll, pitch, angle to goal [rad] of ``obs`` as ``(N, 3)`` columns, read by name.
+
+    The layout comes from ``info["observation_fields"]`` (:func:`~navrl.planners.reads.fields_of`);
+    without it, RoughTerrain's (columns 0, 1, 2 of a ``(N, >=3)`` array or of a Dict's "state").
     Raises ``ValueError`` naming ``who`` when the observation has another shape or holds non-finite values.
     """
-    state = obs["state"] if isinstance(obs, dict) else obs
-    s = np.asarray(state, dtype=np.float64)
-    if s.ndim == 1:
-        s = s[None]
-    if s.ndim != 2 or s.shape[1] < 3:
+    fields = fields_of(info)
+    key = fields["roll"].key if "roll" in fields else None
+    part = np.asarray(obs[key or "state"] if isinstance(obs, dict) else obs)
+    if part.ndim == 1:  # one robot
+        obs, part = ({**obs, key or "state": part[None]} if isinstance(obs, dict) else part[None]), part[None]
+    if part.ndim != 2 or part.shape[1] < 3:
         raise ValueError(
             f"{who}.act needs observations of shape (N, >=3) (roll, pitch, angle to goal first); "
-            f"got shape {np.shape(state)}"
+            f"got shape {part.shape}"
         )
-    s = s[:, :3]
+    columns = [np.asarray(observed(obs, fields, name, who), np.float64) for name in ZERO_RANGE_FIELDS]
+    s = np.concatenate(columns, axis=1)
     if not np.all(np.isfinite(s)):
         raise ValueError(f"{who}.act got non-finite roll / pitch / angle to goal")
     return s
@@ -73,10 +81,11 @@ class PotentialFieldConfig:
 class PotentialField:
     """Seed 000's Baseline-1: take the action whose resulting yaw minimises the potential ``U``.
 
-    **Knows** exactly what zero-range sensing gives: observation columns 0, 1, 2 — roll and
-    pitch [rad, within (-pi/2, pi/2)] and the angle from the heading to the goal [rad, in
-    [-pi, pi)] — of a ``Box`` observation ``(N, >=3)`` or of the ``"state"`` entry of a ``Dict``
-    one. It reads nothing from ``info`` (no pose, no map, no goal position).
+    **Knows** exactly what zero-range sensing gives: the observation fields ``roll`` and
+    ``pitch`` [rad, within (-pi/2, pi/2)] and ``goal_bearing``, the angle from the heading to the
+    goal [rad, in [-pi, pi)] (:attr:`reads`), located by ``info["observation_fields"]`` (without
+    env info: RoughTerrain's columns 0, 1, 2 of a ``Box`` ``(N, >=3)`` or of a Dict's ``"state"``).
+    It reads nothing else from ``info`` (no pose, no map, no goal position).
 
     **Computes** (seed 000, Baseline-1 formula), for each action ``a`` with yaw change
     ``dyaw_a`` (0, -turn step, +turn step for forward, right, left):
@@ -112,18 +121,20 @@ class PotentialField:
     """
 
     name = "potential-field"
+    reads = (Reads("navrl/RoughTerrain-v0", obs=ZERO_RANGE_FIELDS),)
+    privileged = False
 
     def __init__(self, config: PotentialFieldConfig | dict[str, Any] | None = None) -> None:
         self.config = build(PotentialFieldConfig, config)
         d = math.radians(self.config.turn_step_deg)
         self._dyaw = np.array([0.0, -d, d])  # forward, right, left (navrl.robots.grid_yaw)
 
-    def potential(self, obs: Any) -> NDArray[np.float64]:
-        """``U`` of each action, ``(N, 3)`` (columns forward, right, left)."""
-        s = zero_range_state(obs, type(self).__name__)
+    def potential(self, obs: Any, info: Any = None) -> NDArray[np.float64]:
+        """``U`` of each action, ``(N, 3)`` (columns forward, right, left); ``info`` only locates the fields."""
+        s = zero_range_state(obs, type(self).__name__, info)
         heading = wrap_angle(s[:, 2:3] - self._dyaw)
         grad = gradient_from_attitude(s[:, 0:1], s[:, 1:2])
         return heading**2 + self.config.alpha * grad * np.cos(4.0 * heading)
 
     def act(self, obs: Any, info: Any = None) -> NDArray[np.int64]:
-        return np.argmin(self.potential(obs), axis=1).astype(np.int64)
+        return np.argmin(self.potential(obs, info), axis=1).astype(np.int64)
