@@ -1,4 +1,4 @@
-"""Seed 000's Table I regenerated with navrl in it: baselines, PPO and Rainbow-LSTM on rough-terrain-100.
+"""Seed 000's Table I regenerated with navrl in it: baselines, PPO and Rainbow-LSTM on rough-terrain-1000.
 
 Evaluates the shipped agents and the matching baselines (seed 000's pairing: zero range vs
 Baseline-1 = potential field, immediate range vs Baseline-2 depth 1, local range vs Baseline-2
@@ -9,7 +9,12 @@ whether the agent beats its matching baseline and the paired sign test against i
 cases (wins, losses, p), and the training record stored in the agent file (steps, wall time).
 Success and outcomes are seeded: rerunning gives the same table (planning times are wall clock).
 
-    .venv/bin/python benchmarks/table_i.py [--out results/table-i] [--test-set rough-terrain-100]
+The reporting set is ``rough-terrain-1000`` (100 unseen worlds x 10 cases, drawn as seed 000's
+``rough-terrain-100`` is drawn): each row says which set its model was selected on, and no row
+is reported on the set it was selected on. Each agent row also says whether it meets issue 15's
+bar: at least 3 points above its matching baseline with a sign-test p below 0.05.
+
+    .venv/bin/python benchmarks/table_i.py [--out results/table-i] [--test-set rough-terrain-1000]
 """
 
 from __future__ import annotations
@@ -26,7 +31,10 @@ from navrl.eval.test_sets import load_test_set
 from navrl.policies import make_policy
 
 COMMAND = "python benchmarks/table_i.py"
-TEST_SET = "rough-terrain-100"
+TEST_SET = "rough-terrain-1000"
+MARGIN_PCT = 3.0
+"""Issue 15's bar for a learned row: this many points above its matching baseline, and p < ``ALPHA``."""
+ALPHA = 0.05
 """The reporting set by default (``--test-set`` names another, e.g. a larger unseen one)."""
 GROUPS: tuple[tuple[str, str | None, int, tuple[tuple[str, str, int | None], ...]], ...] = (
     # (sensing, baseline, seed's baseline %, ((agent, label, seed's DRL %), ...))
@@ -76,7 +84,10 @@ GROUPS: tuple[tuple[str, str | None, int, tuple[tuple[str, str, int | None], ...
 def _training(agent: str) -> dict[str, Any]:
     meta = read_meta(resolve_agent(agent))
     record = meta.get("training", {})
-    return {"steps": record.get("steps", meta.get("timesteps")), "wall_s": record.get("wall_s")}
+    # agent files before `selected_on` was recorded were kept as the best evaluation on rough-terrain-100
+    selected = meta.get("selected_on", "rough-terrain-100")
+    steps = record.get("steps", meta.get("timesteps"))
+    return {"steps": steps, "wall_s": record.get("wall_s"), "selected_on": selected}
 
 
 def main(argv: list[str] | None = None) -> Path:
@@ -84,6 +95,9 @@ def main(argv: list[str] | None = None) -> Path:
     parser.add_argument("--out", type=Path, default=Path(__file__).parents[1] / "results" / "table-i")
     parser.add_argument("--test-set", default=TEST_SET, help=f"the reporting set (default {TEST_SET})")
     args = parser.parse_args(argv)
+    import torch
+
+    torch.set_num_threads(1)  # batches of a few hundred rows: a second thread only contends (8x slower when loaded)
     test_set = load_test_set(args.test_set)
     command = COMMAND + ("" if args.test_set == TEST_SET else f" --test-set {args.test_set}")
     evaluations, rows = [], []
@@ -96,15 +110,22 @@ def main(argv: list[str] | None = None) -> Path:
             policy, own = make_policy(f"agent:{agent}")
             assert own == _sensing, (agent, own, _sensing)
             evaluations.append(evaluate(policy, test_set, sensing=own))
-            rows.append({"spec": f"agent:{agent}", "kind": name, "seed_pct": seed_pct, **_training(agent)})
+            training = _training(agent)
+            if training["selected_on"] == test_set.name:
+                raise ValueError(f"agent:{agent} was selected on {test_set.name}: it cannot be reported on it")
+            rows.append({"spec": f"agent:{agent}", "kind": name, "seed_pct": seed_pct, **training})
     # every row's outcomes, intervals and, for an agent, the paired test against its matching baseline
     # (seed 000's pairing; local-ahead reuses local-centred's ego-graph depth 5 row)
     table = seed000_table(evaluations, test_set.env_id)
     success = {row["approach"].split(" (")[0]: row["success_pct"] for row in table}
     for i, summary in enumerate(table):
         paired = summary["paired"][0] if summary["paired"] else None
-        beats = "" if paired is None else "yes" if summary["success_pct"] > success[paired["baseline"]] else "no"
-        rows[i] = {**summary, **rows[i], "beats": beats}
+        beats = margin = ""
+        if paired is not None:
+            gap = summary["success_pct"] - success[paired["baseline"]]
+            beats = "yes" if gap > 0 else "no"
+            margin = "yes" if gap >= MARGIN_PCT and paired["p"] < ALPHA else "no"
+        rows[i] = {**summary, **rows[i], "beats": beats, "meets_margin": margin}
     write_report(args.out, evaluations, test_set=test_set, command=command)
     atomic_write_text(args.out / "table_i.md", _markdown(rows, test_set, command))
     atomic_write_json(args.out / "table_i.json", {"command": command, "test_set": test_set.name, "rows": rows})
@@ -123,13 +144,14 @@ def _markdown(rows: list[dict[str, Any]], test_set: Any, command: str) -> str:
         "Success [95 %]: the Wilson interval. Seed % is the paper's figure for the same row. Beats baseline:",
         "success above the row's matching baseline (seed 000's pairing: zero range vs potential field,",
         "immediate vs ego-graph depth 1, local vs ego-graph depth 5); wins / losses: the cases only the",
-        "agent / only the baseline solved, p: the two-sided exact sign test on them. Steps: env steps of",
-        "the kept model; wall: the whole training run on this 2-core CPU (evaluations included). Kept",
-        "models are the best of periodic evaluations (see each agent's training record).",
+        "agent / only the baseline solved, p: the two-sided exact sign test on them. +3, p<.05: at least",
+        f"{MARGIN_PCT:g} points above the matching baseline with p < {ALPHA:g} (issue 15's bar). Selected on: the",
+        "set whose periodic evaluations chose the kept model (never the reporting set). Steps: env steps of",
+        "the kept model; wall: the whole training run on this 2-core CPU (evaluations included).",
         "",
-        "| Approach | Sensing | Success (%) | Success [95 %] | Seed (%) | Beats baseline | Wins / losses "
-        "| p (sign test) | Avg planning time (s) | Steps | Wall (min) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| Approach | Sensing | Success (%) | Success [95 %] | Seed (%) | Beats baseline | +3, p<.05 "
+        "| Wins / losses | p (sign test) | Selected on | Avg planning time (s) | Steps | Wall (min) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         seed = "" if r["seed_pct"] is None else f"{r['seed_pct']}"
@@ -142,9 +164,11 @@ def _markdown(rows: list[dict[str, Any]], test_set: Any, command: str) -> str:
         paired = r["paired"][0] if r["paired"] else None
         wins = f"{paired['wins']} / {paired['losses']}" if paired else ""
         p = "" if paired is None else p_value(paired["p"])
+        digits = 0 if len(test_set.cases) <= 100 else 1
         lines.append(
-            f"| {approach} | {sensing} | {r['success_pct']:.0f} | {low:.0f}-{high:.0f} | {seed} | {r['beats']} | "
-            f"{wins} | {p} | {r['avg_planning_time_s']:.2e} | {steps} | {wall} |"
+            f"| {approach} | {sensing} | {r['success_pct']:.{digits}f} | {low:.{digits}f}-{high:.{digits}f} | {seed} "
+            f"| {r['beats']} | {r['meets_margin']} | {wins} | {p} | {r.get('selected_on', '')} "
+            f"| {r['avg_planning_time_s']:.2e} | {steps} | {wall} |"
         )
     return "\n".join(lines) + "\n"
 
