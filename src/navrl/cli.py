@@ -282,6 +282,12 @@ def _run_evaluations(
 
     test_set = load_test_set(test_set_name)
     planners = [make_policy(spec) for spec in specs]  # fail on a bad spec before any work
+    if any(spec.startswith("agent:") for spec in specs):
+        import torch
+
+        # acting on a few hundred rows: a second thread only contends (262 s -> 33 s for an agent on
+        # rough-terrain-val with the machine loaded, measured in issue 15)
+        torch.set_num_threads(1)
     runs = _scenario_runs(planners, specs, scenarios or [])
     evaluations = []
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as bar:
