@@ -12,6 +12,9 @@
   NAME``: a run's best (or ``--model final``) agent with its training record, the one shipping path.
 - ``navrl envs``: the table of registered environments.
 - ``navrl terrain``: generate a terrain, print its statistics and save its heatmap.
+
+One module above ~500 lines on purpose: the argument parser of every subcommand and its thin
+handler; the work itself lives in the packages the handlers import.
 """
 
 from __future__ import annotations

@@ -13,6 +13,9 @@ One run folder holds everything about a run:
 ``resume`` continues from the last checkpoint without resetting the timestep counter (seed 003,
 "training protocol"), with the replay buffer where there is one; at most the steps since that
 checkpoint are lost. The environment restarts from a seed derived from the checkpoint step.
+
+A little over 500 lines on purpose: presets, the run folder, checkpoints and the run callback are
+one pipeline (the one way to train, issue 14); the algorithms and buffers live elsewhere.
 """
 
 from __future__ import annotations
