@@ -32,7 +32,8 @@ class HeightmapStack(NamedTuple):
     ``heights[w, iy, ix]`` is the height [m] of world ``w`` at ``(ox + ix / inv_cell, oy + iy / inv_cell)``.
     Kernels are called with ``kernel(*hm, world, ...)``: numba's parallel kernels cannot take
     tuples of arrays (a ``prange`` body reaching an array through a tuple argument loses its
-    writes and is 100x slower, numba issues #2651 and #7135), so the tuple is unpacked at the call.
+    writes and runs ~1,000x slower on a large stack, numba issues #2651 and #7135), so the tuple is
+    unpacked at the call.
     """
 
     heights: NDArray[np.float32]
