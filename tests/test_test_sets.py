@@ -105,6 +105,7 @@ def test_training_selects_on_the_validation_set_unless_told_otherwise():
     assert selection_name(TrainConfig(eval_test_set="rough-terrain-100", select_on_test=True)) == "rough-terrain-100"
     with pytest.raises(ValueError, match=r"belongs to navrl/Moose-v0, not to navrl/RoughTerrain-v0"):
         selection_set("moose-val", "navrl/RoughTerrain-v0")
+    assert TrainConfig(eval_test_set=None).eval_test_set == ""  # type: ignore[arg-type]  # `--set eval_test_set=`
     with pytest.raises(ValueError, match=r"select_on_test must be true or false"):
         TrainConfig(select_on_test="yes")  # type: ignore[arg-type]
 

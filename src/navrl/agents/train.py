@@ -103,6 +103,8 @@ class TrainConfig:
                 raise ValueError(f"TrainConfig.{name} must be an integer >= 1; got {value!r}")
         if not isinstance(self.eval_every, int) or self.eval_every < 0:
             raise ValueError(f"TrainConfig.eval_every must be an integer >= 0; got {self.eval_every!r}")
+        if self.eval_test_set is None:  # `--set eval_test_set=` (YAML reads an empty value as null)
+            object.__setattr__(self, "eval_test_set", "")
         if not isinstance(self.eval_test_set, str):
             raise ValueError(f"TrainConfig.eval_test_set must be a set name, a file or ''; got {self.eval_test_set!r}")
         if not isinstance(self.select_on_test, bool):
