@@ -139,6 +139,14 @@ class TestSetDefinition:
         return int(_get(self.env_options, self.world_seed_key))
 
 
+MOOSE_TERRAIN: dict[str, Any] = {
+    "kind": "perlin",
+    "size_m": 200.0,
+    "cell_m": 1.0,
+    "perlin": {"amplitude_m": 10.0, "frequency_per_m": 0.04, "octaves": 1},
+}
+"""Seed 003's terrain (200 m x 200 m, 1 m cells, one Perlin octave), pinned in its test sets."""
+
 DEFINITIONS: dict[str, TestSetDefinition] = {
     "rough-terrain-100": TestSetDefinition(
         env_id="navrl/RoughTerrain-v0",
@@ -150,15 +158,7 @@ DEFINITIONS: dict[str, TestSetDefinition] = {
     ),
     "moose-10x10": TestSetDefinition(
         env_id="navrl/Moose-v0",
-        env_options={
-            "pool": {"seed": 1_000_003, "size": 10},
-            "terrain": {
-                "kind": "perlin",
-                "size_m": 200.0,
-                "cell_m": 1.0,
-                "perlin": {"amplitude_m": 10.0, "frequency_per_m": 0.04, "octaves": 1},
-            },
-        },
+        env_options={"pool": {"seed": 1_000_003, "size": 10}, "terrain": MOOSE_TERRAIN},
         worlds=10,
         cases_per_world=10,
         seed=3003,
@@ -196,15 +196,7 @@ DEFINITIONS: dict[str, TestSetDefinition] = {
     ),
     "moose-val": TestSetDefinition(
         env_id="navrl/Moose-v0",
-        env_options={
-            "pool": {"seed": 2_000_003, "size": 10},
-            "terrain": {
-                "kind": "perlin",
-                "size_m": 200.0,
-                "cell_m": 1.0,
-                "perlin": {"amplitude_m": 10.0, "frequency_per_m": 0.04, "octaves": 1},
-            },
-        },
+        env_options={"pool": {"seed": 2_000_003, "size": 10}, "terrain": MOOSE_TERRAIN},
         worlds=10,
         cases_per_world=10,
         seed=2_000_003,
