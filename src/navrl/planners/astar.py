@@ -16,6 +16,10 @@ neighbours, diagonal steps cost sqrt(2) times an axial one; ``f(n) = g(n) + h(n)
   the vehicle's three discrete actions (pure pursuit), or with wheel speeds ``[v_left, v_right]``
   on a differential drive (``info["drive"] == "differential"``, ``navrl/Moose-v0``), where it
   uses :data:`DRIVE_CONFIG` unless given another.
+
+One module above ~500 lines on purpose: the cost grid, the numba search and the path follower
+share the grid geometry and are one idea (seed 003's A* baseline); split, each would import the
+others' private helpers.
 """
 
 from __future__ import annotations
