@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from navrl.core.composed import ComposedEnv, Sensor
 from navrl.core.config import check_choice, check_range
 from navrl.core.kernels import batch_kernel
-from navrl.worlds.terrain import bilinear, grid_coords
+from navrl.worlds.terrain import bilinear_at
 
 PLACEMENTS = ("centered", "ahead")
 
@@ -131,7 +131,8 @@ def sample_patch(
         h = stack[world[m]]
         c = math.cos(yaw[m]) * inv_cell
         s = math.sin(yaw[m]) * inv_cell
-        gx0, gy0 = grid_coords(inv_cell, ox, oy, x[m], y[m])
+        gx0 = (x[m] - ox) * inv_cell
+        gy0 = (y[m] - oy) * inv_cell
         zm = z[m] + 0.0 * _touch_footprint(h, gx0, gy0, c, s, u, v)
         if use_bilinear or not (reach <= gx0 <= nx - 1 - reach and reach <= gy0 <= ny - 1 - reach):
             for i in range(u.shape[0]):  # general path: clamped to the map, either interpolation
@@ -141,7 +142,7 @@ def sample_patch(
                     fx = bx - s * v[j]
                     fy = by + c * v[j]
                     if use_bilinear:
-                        zz = bilinear(h, fx, fy)
+                        zz = bilinear_at(h, 1.0, 0.0, 0.0, fx, fy)
                     else:
                         zz = h[min(max(int(fy + 0.5), 0), ny - 1), min(max(int(fx + 0.5), 0), nx - 1)]
                     out[m, i, j] = min(max(zz - zm, -clip), clip)

@@ -30,7 +30,6 @@ from navrl.core.composed import ComposedEnv, Sensor
 from navrl.core.config import check_range
 from navrl.core.geometry import rotation_matrix
 from navrl.core.kernels import batch_kernel
-from navrl.worlds.terrain import grid_coords
 
 
 @dataclass(frozen=True)
@@ -130,7 +129,8 @@ def cast_ray(
 ) -> float:
     """Distance along the unit ray (d) from p to the first crossing of the scaled bilinear surface; -1 if none."""
     ny, nx = h.shape
-    u0, v0 = grid_coords(inv_cell, ox, oy, px, py)
+    u0 = (px - ox) * inv_cell
+    v0 = (py - oy) * inv_cell
     if not (0.0 <= u0 <= nx - 1.0 and 0.0 <= v0 <= ny - 1.0):
         return -1.0
     du = dx * inv_cell

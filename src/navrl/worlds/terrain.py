@@ -8,8 +8,9 @@ Queries outside the map clamp to the border (callers detect leaving the map them
 Kernels are numba functions over a *stack* of equally shaped heightmaps ``(P, H, W)`` with one
 world index per query, so a batch of robots on a shared pool of worlds is sampled in one call;
 they take the stack and its grid first, as a :class:`HeightmapStack` unpacks (``kernel(*hm, ...)``).
-The scalars :func:`grid_coords` (world to grid), :func:`bilinear` and :func:`bilinear_at` are
-exported for other kernels (robots, sensors) to inline, so the lookup is written once.
+The scalars :func:`bilinear_at` and :func:`bilinear_grad_at` are exported for other kernels
+(robots, sensors) to inline. They are written out in full, not built on shared helpers: nested
+inlined helpers made the parallel attitude and patch kernels 1.5-1.8x slower (measured, issue 14).
 """
 
 from __future__ import annotations
@@ -52,20 +53,11 @@ def heightmap_stack(heights: NDArray[np.float32], cell_m: float, origin: tuple[f
 
 
 @nb.njit(cache=True, inline="always")
-def grid_coords(inv_cell: float, ox: float, oy: float, x: float, y: float) -> tuple[float, float]:
-    """Fractional (column, row) of the world point (x, y) [m] on a heightmap grid (not clamped).
-
-    The one place the world-to-grid map of the heightmap kernels is written.
-    """
-    return (x - ox) * inv_cell, (y - oy) * inv_cell
-
-
-@nb.njit(cache=True, inline="always")
-def bilinear(h: NDArray[np.float32], gx: float, gy: float) -> float:
-    """Height of the bilinear surface of the 2D grid ``h`` at grid coordinates (gx, gy), clamped to the map."""
+def bilinear_at(h: NDArray[np.float32], inv_cell: float, ox: float, oy: float, x: float, y: float) -> float:
+    """Height of the bilinear surface of the 2D grid ``h`` at (x, y), clamped to the map."""
     ny, nx = h.shape
-    fx = min(max(gx, 0.0), nx - 1.0)
-    fy = min(max(gy, 0.0), ny - 1.0)
+    fx = min(max((x - ox) * inv_cell, 0.0), nx - 1.0)
+    fy = min(max((y - oy) * inv_cell, 0.0), ny - 1.0)
     ix = min(int(fx), nx - 2)
     iy = min(int(fy), ny - 2)
     tx = fx - ix
@@ -78,19 +70,13 @@ def bilinear(h: NDArray[np.float32], gx: float, gy: float) -> float:
 
 
 @nb.njit(cache=True, inline="always")
-def bilinear_at(h: NDArray[np.float32], inv_cell: float, ox: float, oy: float, x: float, y: float) -> float:
-    """Height of the bilinear surface of the 2D grid ``h`` at world (x, y) [m], clamped to the map."""
-    gx, gy = grid_coords(inv_cell, ox, oy, x, y)
-    return bilinear(h, gx, gy)
-
-
-@nb.njit(cache=True, inline="always")
 def bilinear_grad_at(
     h: NDArray[np.float32], inv_cell: float, ox: float, oy: float, x: float, y: float
 ) -> tuple[float, float, float]:
     """(height, dh/dx, dh/dy) of the bilinear surface at (x, y); the gradient is zero off the map."""
     ny, nx = h.shape
-    rx, ry = grid_coords(inv_cell, ox, oy, x, y)
+    rx = (x - ox) * inv_cell
+    ry = (y - oy) * inv_cell
     inside_x = 0.0 <= rx <= nx - 1.0
     inside_y = 0.0 <= ry <= ny - 1.0
     fx = min(max(rx, 0.0), nx - 1.0)
