@@ -31,7 +31,6 @@ from numpy.typing import NDArray
 from navrl.core.composed import ComposedEnv, Sensor
 from navrl.core.config import check_range
 from navrl.core.kernels import batch_kernel
-from navrl.worlds.occupancy import cell_coords
 
 NO_HIT = -1.0
 """Range reported by a beam or sector that hits nothing within the maximum range."""
@@ -183,7 +182,8 @@ def cast_rays(
     reach = max_range / resolution  # [cells]
     for k in nb.prange(x.shape[0]):
         g = grids[world[k]]
-        px, py = cell_coords(x0, y0, resolution, x[k], y[k])
+        px = (x[k] - x0) / resolution  # written out: a tuple-returning helper slows the parallel kernel
+        py = (y[k] - y0) / resolution
         ct, st = math.cos(theta[k]), math.sin(theta[k])
         ix0, iy0 = math.floor(px), math.floor(py)
         blocked = 0 <= ix0 < nx and 0 <= iy0 < ny and g[iy0, ix0] != 0

@@ -156,13 +156,6 @@ class OccupancyStack(NamedTuple):
     """Cell size [m]."""
 
 
-@nb.njit(cache=True, inline="always")
-def cell_coords(x0: float, y0: float, resolution: float, x: float, y: float) -> tuple[float, float]:
-    """Fractional (column, row) of the world point (x, y) [m] on an occupancy grid (cell ``ix`` spans
-    ``[ix, ix + 1)``): the one place the world-to-grid map of the occupancy kernels is written."""
-    return (x - x0) / resolution, (y - y0) / resolution
-
-
 @batch_kernel("x", min_parallel=256)
 def disc_clearance(
     grids: NDArray[np.uint8],
@@ -183,7 +176,8 @@ def disc_clearance(
     r2 = radius * radius
     for k in nb.prange(x.shape[0]):
         g = grids[world[k]]
-        px, py = cell_coords(x0, y0, resolution, x[k], y[k])
+        px = (x[k] - x0) / resolution  # written out: a tuple-returning helper slows the parallel kernel
+        py = (y[k] - y0) / resolution
         rc = radius / resolution
         ix_lo = max(math.floor(px - rc), 0)
         ix_hi = min(math.floor(px + rc), nx - 1)
