@@ -95,9 +95,6 @@ def main(argv: list[str] | None = None) -> Path:
     parser.add_argument("--out", type=Path, default=Path(__file__).parents[1] / "results" / "table-i")
     parser.add_argument("--test-set", default=TEST_SET, help=f"the reporting set (default {TEST_SET})")
     args = parser.parse_args(argv)
-    import torch
-
-    torch.set_num_threads(1)  # batches of a few hundred rows: a second thread only contends (8x slower when loaded)
     test_set = load_test_set(args.test_set)
     command = COMMAND + ("" if args.test_set == TEST_SET else f" --test-set {args.test_set}")
     evaluations, rows = [], []

@@ -143,13 +143,13 @@ def test_no_shipped_agent_was_selected_on_a_set_its_table_reports(path):
 
 
 def test_a_resumed_run_keeps_the_best_score_it_had(tmp_path, monkeypatch):
-    import navrl.agents.agent_file as agent_file
+    import navrl.agents.train as train_module
     from navrl.agents.train import _best_so_far
 
     assert _best_so_far(tmp_path) == float("-inf")
     (tmp_path / "best_model.zip").write_bytes(b"")  # an old file without the score: progress.csv decides
     (tmp_path / "progress.csv").write_text("time/total_timesteps,eval/success_rate\n10,\n20,0.5\n30,0.75\n40,0.6\n")
-    monkeypatch.setattr(agent_file, "read_meta", lambda path: {})
+    monkeypatch.setattr(train_module, "read_meta", lambda path: {})
     assert _best_so_far(tmp_path) == 0.75
-    monkeypatch.setattr(agent_file, "read_meta", lambda path: {"selection_success": 0.9})
+    monkeypatch.setattr(train_module, "read_meta", lambda path: {"selection_success": 0.9})
     assert _best_so_far(tmp_path) == 0.9

@@ -285,12 +285,6 @@ def _run_evaluations(
 
     test_set = load_test_set(test_set_name)
     planners = [make_policy(spec) for spec in specs]  # fail on a bad spec before any work
-    if any(spec.startswith("agent:") for spec in specs):
-        import torch
-
-        # acting on a few hundred rows: a second thread only contends (262 s -> 33 s for an agent on
-        # rough-terrain-val with the machine loaded, measured in issue 15)
-        torch.set_num_threads(1)
     runs = _scenario_runs(planners, specs, scenarios or [])
     evaluations = []
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as bar:
@@ -475,8 +469,8 @@ def _testset(args: argparse.Namespace) -> int:
             worlds=args.worlds,
             cases_per_world=args.cases_per_world,
             purpose=args.purpose,
+            out=args.out,
         )
-        ts = _with_command(ts, args)
     else:
         if args.name is None:
             raise ValueError("navrl testset generate needs a shipped set's NAME or --like NAME")
@@ -487,20 +481,6 @@ def _testset(args: argparse.Namespace) -> int:
     save_test_set(ts, path)
     print(f"wrote {len(ts.cases)} cases ({ts.purpose}) to {path}")
     return 0
-
-
-def _with_command(ts: Any, args: argparse.Namespace) -> Any:
-    """The drawn set with the exact command that regenerates it (this one, with its --out)."""
-    from dataclasses import replace
-
-    parts = ["navrl testset generate", f"--like {args.like}"]
-    for flag, value in (("--world-seed", args.world_seed), ("--case-seed", args.case_seed), ("--worlds", args.worlds),
-                        ("--cases-per-world", args.cases_per_world), ("--purpose", args.purpose),
-                        ("--set-name", args.set_name)):  # fmt: skip
-        if value is not None:
-            parts.append(f"{flag} {value}")
-    parts.append(f"--out {args.out}")
-    return replace(ts, command=" ".join(parts))
 
 
 def _envs() -> int:

@@ -20,8 +20,13 @@ AGENT_PREFIX = "agent:"
 def make_policy(spec: str, seed: int = 0) -> tuple[Any, str]:
     """The policy a spec names and the sensing to run it with (``seed``: the random planner's)."""
     if spec.startswith(AGENT_PREFIX):
+        import torch
+
         from navrl.agents.agent_file import AgentPolicy  # torch and SB3: only where an agent is named
 
+        # an agent acts on batches of a few hundred rows: a second torch thread only contends (262 s ->
+        # 33 s for one agent on rough-terrain-val with the machine loaded, issue 15)
+        torch.set_num_threads(1)
         agent = AgentPolicy(spec.removeprefix(AGENT_PREFIX))
         return agent, agent.sensing
     return make_planner(spec, seed)

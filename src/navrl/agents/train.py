@@ -39,7 +39,7 @@ import yaml
 from stable_baselines3.common.logger import KVWriter
 
 import navrl
-from navrl.agents.agent_file import META_NAME, env_config_of, save_agent
+from navrl.agents.agent_file import META_NAME, env_config_of, read_meta, save_agent
 from navrl.agents.algorithms import get_algorithm
 from navrl.core.io import atomic_write_json, atomic_write_text
 
@@ -388,8 +388,6 @@ def _best_so_far(out: Path) -> float:
     best = out / "best_model.zip"
     if not best.exists():
         return -math.inf
-    from navrl.agents.agent_file import read_meta
-
     recorded = read_meta(best).get("selection_success")
     if recorded is not None:
         return float(recorded)

@@ -237,13 +237,15 @@ def draw_test_set(
     cases_per_world: int | None = None,
     purpose: str | None = None,
     command: str | None = None,
+    out: str | Path = "PATH",
 ) -> TestSet:
     """A set drawn exactly as shipped set ``like`` is drawn, with other seeds and sizes.
 
     World ``w`` of the set is world id ``w`` of the env's world generator seeded ``world_seed``;
     its ``cases_per_world`` cases are the first episodes of a batch reset with seed
     ``case_seed + 1000 * w`` on that world. The world pool is sized to the set (at most
-    :data:`MAX_POOL_SIZE` worlds at once). Unset arguments take ``like``'s values.
+    :data:`MAX_POOL_SIZE` worlds at once). Unset arguments take ``like``'s values. ``command``
+    defaults to the ``navrl testset generate`` line that redraws the set into ``out``.
     """
     import navrl
 
@@ -275,7 +277,7 @@ def draw_test_set(
     if command is None:
         command = (
             f"navrl testset generate --like {like} --world-seed {world_seed} --case-seed {case_seed} "
-            f"--worlds {worlds} --cases-per-world {k} --set-name {name} --out PATH"
+            f"--worlds {worlds} --cases-per-world {k} --purpose {purpose} --set-name {name} --out {out}"
         )
     description = d.description if name == like else f"drawn like {like} ({d.description}) from other seeds"
     return TestSet(
