@@ -1,0 +1,5 @@
+"""Mapping: what the robots have seen, accumulated from their sensors (the :class:`~navrl.core.parts.Map` parts)."""
+
+from navrl.mapping.occupancy2d import OccupancyGrid2D, OccupancyGrid2DConfig
+
+__all__ = ["OccupancyGrid2D", "OccupancyGrid2DConfig"]
