@@ -156,12 +156,12 @@ def test_a_world_id_names_one_plan_and_other_ids_or_seeds_others():
 
 
 SCENE_SHA256 = {
-    "A": "3ff663b316217edc",
-    "A-small": "f38df52a94bfef27",
-    "B": "44c0eb76b1d408ce",
-    "C": "75ff2e4cf1a5d4dd",
-    "C-big": "af073705aadaaafe",
-    "D": "3b9b4288b1afbf30",
+    "A": "504386226ca12408",
+    "A-small": "cadc4bce0ed9484c",
+    "B": "8e07ca9cd19c2ee1",
+    "C": "5b19a2dfb2ebbd33",
+    "C-big": "6df66c86943430f2",
+    "D": "c9cfc3bfa8f2ce6d",
     "room-4-columns": "2bd39a10af1a6eae",
 }
 

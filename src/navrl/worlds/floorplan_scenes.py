@@ -46,6 +46,8 @@ share their private helpers; the world model and its ground truth live in :mod:`
 
 from __future__ import annotations
 
+import bisect
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -88,8 +90,8 @@ _TALL = (
     ("wall", "cabinet", (2.2, 2.3), (0.8, 1.2), (0.5, 0.6), 1.0),
     ("wall", "whiteboard", (2.2, 2.3), (1.2, 2.0), (0.05, 0.1), 1.0),
 )
-_LOW_P = np.array([s[5] for s in _LOW]) / sum(s[5] for s in _LOW)
-_TALL_P = np.array([s[5] for s in _TALL]) / sum(s[5] for s in _TALL)
+_LOW_CUM = tuple(itertools.accumulate(s[5] / sum(t[5] for t in _LOW) for s in _LOW))
+_TALL_CUM = tuple(itertools.accumulate(s[5] / sum(t[5] for t in _TALL) for s in _TALL))
 _CHAIR = _LOW[2]
 
 
@@ -420,62 +422,64 @@ def _against(box: Rect, side: int, s: int, length: int, depth: int, off: int = 0
     return bx - off - depth, s, bx - off, s + length
 
 
-def _cells(rng: np.random.Generator, lo_hi: tuple[float, float]) -> int:
-    return max(1, round(rng.uniform(*lo_hi) / CELL_M))
+def _span(u: float, lo_hi: tuple[float, float]) -> int:
+    """A length drawn uniformly from ``lo_hi`` [m] by ``u`` in [0, 1), in whole cells (at least one)."""
+    return max(1, round((lo_hi[0] + u * (lo_hi[1] - lo_hi[0])) / CELL_M))
 
 
 def _furnish(h: NDArray[np.float32], lab: NDArray[np.uint8], occ: NDArray[np.bool_], keep_out: NDArray[np.bool_],
              box: Rect, rng: np.random.Generator, density: float, tall_share: float) -> None:  # fmt: skip
-    """Draw pieces into the room interior ``box`` until they cover ``density`` of it (or 80 draws)."""
+    """Draw pieces into the room interior ``box`` until they cover ``density`` of it (or 80 draws); each
+    draw takes 9 uniforms: tall or not, which piece, its sides, top, wall or orientation, position, chair."""
     ax, ay, bx, by = box
     target = density * (bx - ax) * (by - ay)
     covered = 0
 
-    def chair(rect: Rect) -> None:
+    def chair(rect: Rect, u: float) -> None:
         nonlocal covered
         x0, y0, x1, y1 = rect
         inside = x0 >= ax and y0 >= ay and x1 <= bx and y1 <= by
-        if inside and _stamp(h, lab, occ, keep_out, rect, float(rng.uniform(*_CHAIR[2])), "chair", gap=1):
+        top = _CHAIR[2][0] + u * (_CHAIR[2][1] - _CHAIR[2][0])
+        if inside and _stamp(h, lab, occ, keep_out, rect, top, "chair", gap=1):
             covered += (x1 - x0) * (y1 - y0)
 
-    for _ in range(80):
+    for u in rng.random((80, 9)).tolist():  # Python floats: numpy scalars make this loop 3x slower
         if covered >= target:
             return
-        tall = rng.random() < tall_share
-        spec = _TALL[rng.choice(len(_TALL), p=_TALL_P)] if tall else _LOW[rng.choice(len(_LOW), p=_LOW_P)]
-        kind, label, top_m, long_m, short_m, _weight = spec
-        w, dpt, top = _cells(rng, long_m), _cells(rng, short_m), float(rng.uniform(*top_m))
+        tall = u[0] < tall_share
+        table, cum = (_TALL, _TALL_CUM) if tall else (_LOW, _LOW_CUM)
+        kind, label, top_m, long_m, short_m, _weight = table[min(bisect.bisect(cum, u[1]), len(table) - 1)]
+        w, dpt, top = _span(u[2], long_m), _span(u[3], short_m), top_m[0] + u[4] * (top_m[1] - top_m[0])
+        c = _span(u[8], _CHAIR[3])
         if kind in ("wall", "desk"):  # flush against one of the four walls, long side along it
-            side = int(rng.integers(4))
+            side = int(4 * u[5])
             lo, hi, across = (ax, bx, by - ay) if side < 2 else (ay, by, bx - ax)
             if hi - lo <= w or across <= 2 * dpt:
                 continue
-            s = int(rng.integers(lo, hi - w + 1))
+            s = lo + int(u[6] * (hi - w + 1 - lo))
             if not _stamp(h, lab, occ, keep_out, _against(box, side, s, w, dpt), top, label):
                 continue
             covered += w * dpt
             if kind == "desk":  # a chair in front of it
-                c = _cells(rng, _CHAIR[3])
-                chair(_against(box, side, s + (w - c) // 2, c, c, off=dpt + 2))
+                chair(_against(box, side, s + (w - c) // 2, c, c, off=dpt + 2), u[7])
         else:  # free-standing, 0.1 m or more from the walls, either orientation
-            if rng.random() < 0.5:
+            if u[5] < 0.5:
                 w, dpt = dpt, w
             if bx - ax - 4 <= w or by - ay - 4 <= dpt:
                 continue
-            x0, y0 = int(rng.integers(ax + 2, bx - 2 - w + 1)), int(rng.integers(ay + 2, by - 2 - dpt + 1))
+            x0, y0 = ax + 2 + int(u[6] * (bx - ax - 3 - w)), ay + 2 + int(u[7] * (by - ay - 3 - dpt))
             if not _stamp(h, lab, occ, keep_out, (x0, y0, x0 + w, y0 + dpt), top, label):
                 continue
             covered += w * dpt
             if kind == "table":  # chairs along both long sides, one per 0.7 m
-                c = _cells(rng, _CHAIR[3])
-                table = (x0, y0, x0 + w, y0 + dpt)
+                rect = (x0, y0, x0 + w, y0 + dpt)
                 long_x = w >= dpt
                 n = max(1, (w if long_x else dpt) // 14)
                 pitch = (w if long_x else dpt) // n
                 for k in range(n):
                     s = (x0 if long_x else y0) + k * pitch + (pitch - c) // 2
                     for side in (0, 1) if long_x else (2, 3):  # just outside the table's long sides
-                        chair(_against(table, side, s, c, c, off=-c - 2))
+                        chair(_against(rect, side, s, c, c, off=-c - 2), u[4])
 
 
 def _columns(h: NDArray[np.float32], lab: NDArray[np.uint8], occ: NDArray[np.bool_], keep_out: NDArray[np.bool_],
