@@ -144,10 +144,10 @@ def ray_march(
 
 
 # ---------------------------------------------------------------------- tests
-@pytest.mark.parametrize("hfov", [ISAAC_HFOV_DEG, 90.0])
-def test_matches_brute_force_ray_march(hfov: float) -> None:
+@pytest.mark.parametrize(("hfov", "height", "width"), [(ISAAC_HFOV_DEG, 24, 32), (90.0, 23, 31)])
+def test_matches_brute_force_ray_march(hfov: float, height: int, width: int) -> None:
     rng = np.random.default_rng(int(hfov))
-    c = CameraConfig(height=24, width=32, hfov_deg=hfov)
+    c = CameraConfig(height=height, width=width, hfov_deg=hfov)
     plans = [random_plan(rng) for _ in range(3)]
     poses = np.concatenate([free_poses(rng, p, 3) for p in plans])
     env = make_env([plans[k // 3] for k in range(len(poses))], poses)

@@ -7,12 +7,15 @@ import math
 from types import SimpleNamespace
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
+from navrl.core.composed import ComposedEnv, Recipe, Robot, Spawner, WorldSource
+from navrl.core.terms import RewardTerm, TerminationTerm
 from navrl.mapping import OccupancyGrid2D, OccupancyGrid2DConfig
 from navrl.mapping.occupancy2d import HOVERED, OBSTACLE, TRAVERSABLE, UNKNOWN
-from navrl.sensors.camera import CameraConfig, DepthCamera, PlanStack
+from navrl.sensors.camera import CameraConfig, DepthCamera, PlanStack, SemanticView
 from navrl.sensors.map_view import MapCropSensor
 from test_camera import CELL, CLASSES, free_poses, make_env, random_plan
 
@@ -257,6 +260,83 @@ def test_map_crop_sensor_reads_the_named_map() -> None:
     env.maps["bare"] = SimpleNamespace()
     with pytest.raises(ValueError, match="has no crop_space"):
         MapCropSensor("bare").space(env)  # type: ignore[arg-type]
+
+
+# ---------------------------------------------------------------------- through the core loop
+class PlanWorlds(WorldSource):
+    """One synthetic plan for every row, with a stack and a ground truth (as the floor-plan worlds give)."""
+
+    def __init__(self, plan: tuple[Any, Any], truth: np.ndarray) -> None:
+        self.stack = PlanStack(plan[0][None], plan[1][None], 0.0, 0.0, CELL, 3.0)
+        self.bounds_m = (0.0, 0.0, plan[0].shape[1] * CELL, plan[0].shape[0] * CELL)
+        self.truth = truth
+
+    def acquire(self, env: ComposedEnv, rows: np.ndarray, opts: Any) -> None:
+        env.world[rows] = 0
+
+    def world_id(self, env: ComposedEnv, row: int) -> int:
+        return 0
+
+    def reachable(self, row: int) -> np.ndarray:
+        return self.truth
+
+
+class Hover(Robot):
+    """Forward 0.3 m or turn 0.5 rad either way, at 1.8 m."""
+
+    config, radius_m, action_space = None, 0.3, gym.spaces.Discrete(3)
+
+    def place(self, env: ComposedEnv, rows: np.ndarray) -> None:
+        env.state.z[rows] = 1.8
+
+    def step(self, env: ComposedEnv, actions: np.ndarray) -> np.ndarray:
+        pose = env.state.pose
+        pose[:, 2] += np.where(actions == 1, 0.5, np.where(actions == 2, -0.5, 0.0))
+        fwd = np.where(actions == 0, 0.3, 0.0)
+        pose[:, 0] = np.clip(pose[:, 0] + fwd * np.cos(pose[:, 2]), 0.5, 9.5)
+        pose[:, 1] = np.clip(pose[:, 1] + fwd * np.sin(pose[:, 2]), 0.5, 7.5)
+        return np.ones(len(pose), bool)
+
+
+class FixedStart(Spawner):
+    def place(self, env: ComposedEnv, rows: np.ndarray, opts: Any) -> None:
+        env.state.pose[rows] = opts["start"][rows] if "start" in opts else (5.0, 4.0, 0.0)
+
+
+def test_camera_map_and_crop_in_a_composed_env() -> None:
+    h, lab = random_plan(np.random.default_rng(4), ny=160, nx=200)
+    h[70:90, 90:110] = 0.0  # a clear start at (5, 4)
+    truth = np.ones((20, 25), bool)
+    cam = DepthCamera(CameraConfig(), CLASSES)
+    grid = OccupancyGrid2D(OccupancyGrid2DConfig(crop_size=41), cam)
+    recipe = Recipe(
+        worlds=PlanWorlds((h, lab), truth),
+        robot=Hover(),
+        sensors=[cam, SemanticView(cam, "filtered"), MapCropSensor("map")],
+        rewards=[RewardTerm("area", lambda s: s.known - s.known_prev)],
+        terminations=[TerminationTerm("complete", lambda s: s.coverage >= 0.95)],
+        spawner=FixedStart(),
+        maps=[grid],
+    )
+    env = ComposedEnv(3, {}, recipe, max_episode_steps=50)
+    obs, _ = env.reset(seed=0, options={"start": [[5.0, 4.0, 0.0], [5.0, 4.0, 2.0], [5.0, 4.0, -2.0]]})
+    space: Any = env.single_observation_space
+    assert space["depth"].shape == (1, 48, 64) and space["semantics"].shape == (4, 48, 64)
+    assert space["map"].shape == (4, 41, 41)
+    rng = np.random.default_rng(0)
+    known = grid.known(env).copy()
+    assert (known > 0).all() and (obs["map"][:, 3, 20, 20] == 1).all()  # the first view is mapped at reset
+    for _ in range(20):
+        obs, reward, *_ = env.step(rng.integers(3, size=3))
+        assert all(space[k].contains(obs[k][i]) for k in ("depth", "semantics", "map") for i in range(3))
+        np.testing.assert_allclose(reward, grid.known(env) - known, rtol=1e-6)
+        assert (reward >= 0).all()
+        known = grid.known(env).copy()
+        np.testing.assert_array_equal(obs["depth"][:, 0], cam.depth)
+        np.testing.assert_array_equal(obs["map"], grid.crop(env, None))
+    coverage: Any = grid.coverage(env)
+    np.testing.assert_allclose(coverage, (grid.grid != UNKNOWN).sum(axis=(1, 2)) / truth.sum())
+    assert env.planner_info()["map_grid"] is grid.grid
 
 
 # ---------------------------------------------------------------------- bad input

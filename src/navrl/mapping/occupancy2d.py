@@ -7,7 +7,7 @@ height (the camera's z) mark their map cell **obstacle**, for good (obstacles ar
 the seed's conservative merge); points below that band (the floor, low furniture) mark their
 cell **traversable**; points above it (the ceiling) say nothing about flight height. Then one 2D
 ray per image column, from the drone along that column's direction, marks the cells it crosses
-**hovered traversable** up to the first obstacle cell of the map or the camera's range: the space
+**hovered traversable** up to the first obstacle cell of the map or the camera's range (horizontal): the space
 the drone flies through but cannot see below itself (the seed's ray tracing; the drone's own
 cell is marked and never stops a ray, since at 0.4 m it often holds the wall beside it).
 
@@ -78,21 +78,6 @@ class OccupancyGrid2DConfig:
             raise ValueError(f"{name}.north_up must be a bool; got {self.north_up!r}")
 
 
-@nb.njit(cache=True, inline="always")
-def _mark(
-    g: NDArray[np.uint8], reach: NDArray[np.bool_], my: int, mx: int, value: int, counts: NDArray[np.int64]
-) -> None:
-    """Raise cell (mx, my) to ``value`` in the order 0 < 3 < 1 < 2; count cells that become known (and reachable)."""
-    old = g[my, mx]
-    if old == OBSTACLE or old == value or (old == TRAVERSABLE and value == HOVERED):
-        return
-    if old == UNKNOWN:
-        counts[0] += 1
-        if reach[my, mx]:
-            counts[1] += 1
-    g[my, mx] = value
-
-
 @nb.njit(cache=True)
 def _integrate_one(
     g: NDArray[np.uint8],
@@ -113,6 +98,7 @@ def _integrate_one(
     ny, nx = g.shape
     x, y = pose[0], pose[1]  # the band is relative to the camera's height pose[3]
     cos_yaw, sin_yaw = math.cos(pose[2]), math.sin(pose[2])
+    known = known_reachable = 0
     for j in range(col_tan.shape[0]):  # the point cloud
         ex = cos_yaw - sin_yaw * col_tan[j]  # horizontal offset per metre of depth
         ey = sin_yaw + cos_yaw * col_tan[j]
@@ -126,12 +112,27 @@ def _integrate_one(
             mx = math.floor((x + d * ex - x0) / cell)
             my = math.floor((y + d * ey - y0) / cell)
             if 0 <= mx < nx and 0 <= my < ny:
-                _mark(g, reach, my, mx, OBSTACLE if dz >= -tol else TRAVERSABLE, counts)
+                # raise the cell in the order 0 < 3 < 1 < 2, written out: a helper (inlined or not) and
+                # counters kept in an array made this loop 2.5-5x slower
+                v = OBSTACLE if dz >= -tol else TRAVERSABLE
+                old = g[my, mx]
+                if old == UNKNOWN:
+                    g[my, mx] = v
+                    known += 1
+                    if reach[my, mx]:
+                        known_reachable += 1
+                elif old == HOVERED or (old == TRAVERSABLE and v == OBSTACLE):
+                    g[my, mx] = v
     px, py = (x - x0) / cell, (y - y0) / cell  # the hovered rays, in cells
     ix0, iy0 = math.floor(px), math.floor(py)
     if not (0 <= ix0 < nx and 0 <= iy0 < ny):
+        counts[0] += known
+        counts[1] += known_reachable
         return
-    _mark(g, reach, iy0, ix0, HOVERED, counts)
+    if g[iy0, ix0] == UNKNOWN:  # hovered is the lowest known value: it only fills unknown cells
+        g[iy0, ix0] = HOVERED
+        known += 1
+        known_reachable += reach[iy0, ix0]
     reach_cells = ray_range / cell
     for j in range(col_tan.shape[0]):
         norm = math.sqrt(1.0 + col_tan[j] * col_tan[j])
@@ -161,7 +162,12 @@ def _integrate_one(
                 t_max_y += t_delta_y
             if t > reach_cells or ix < 0 or ix >= nx or iy < 0 or iy >= ny or g[iy, ix] == OBSTACLE:
                 break
-            _mark(g, reach, iy, ix, HOVERED, counts)
+            if g[iy, ix] == UNKNOWN:
+                g[iy, ix] = HOVERED
+                known += 1
+                known_reachable += reach[iy, ix]
+    counts[0] += known
+    counts[1] += known_reachable
 
 
 @batch_kernel("rows", min_parallel=8)

@@ -26,7 +26,8 @@ test at cell entry alone misses these top-face hits); h = 0 is the floor. It hit
 where z(r) = ceiling. The rows a cell resolves are always a run from the bottom of the
 unresolved rows (the box and floor tests hold for all slopes below a threshold) and a run from
 the top (the ceiling test holds for all slopes above one), so the unresolved rows stay one
-contiguous interval and each cell costs O(1) plus the rows it resolves. One numba kernel
+contiguous interval and each cell costs O(1) plus the rows it resolves; a bare-floor cell before
+the next floor or ceiling crossing of those rows costs one comparison. One numba kernel
 renders every robot (``prange`` over robots): hand-written because no ray-casting library
 renders a batch of 2.5D grids on a CPU, and a per-pixel numpy march is ~100x slower.
 
@@ -235,35 +236,39 @@ def render_columns(
             else:
                 step_y, t_max_y, t_delta_y = 0, math.inf, math.inf
             lo, hi = 0, n_rows - 1  # the unresolved rows
+            m_lo, m_hi = row_tan[lo] * inv_norm, row_tan[hi] * inv_norm  # their slopes [m/m]
             t_in = 0.0
+            t_event = 0.0  # before this [cells], a bare-floor cell resolves no row
             while lo <= hi:
                 t_out = min(t_max_x, t_max_y, reach)
-                if 0 <= ix < nx and 0 <= iy < ny:
-                    h = min(float(heights[w, iy, ix]), ceiling)
-                    lab = int(labels[w, iy, ix]) if h > 0.0 else floor_label
-                else:
-                    h, lab = ceiling, wall_label  # outside the plan: a wall
-                r_in, r_out = t_in * cell, t_out * cell  # [m]
-                while lo <= hi:  # box side and top faces, floor: a run of the lowest rows
-                    m = row_tan[hi] * inv_norm
-                    if cz + m * r_in < h:
-                        r = r_in
-                    elif m < 0.0 and cz + m * r_out < h:
-                        r = max((h - cz) / m, r_in)
-                    else:
-                        break
-                    d = r * inv_norm
-                    depth[i, hi, j] = d if d < max_range else max_range
-                    label[i, hi, j] = lab
-                    hi -= 1
-                while lo <= hi:  # the ceiling: a run of the highest rows
-                    m = row_tan[lo] * inv_norm
-                    if m <= 0.0 or cz + m * r_out < ceiling:
-                        break
-                    d = max((ceiling - cz) / m, r_in) * inv_norm
-                    depth[i, lo, j] = d if d < max_range else max_range
-                    label[i, lo, j] = ceiling_label
-                    lo += 1
+                inside = 0 <= ix < nx and 0 <= iy < ny
+                h = min(float(heights[w, iy, ix]), ceiling) if inside else ceiling  # outside the plan: a wall
+                if h > 0.0 or t_out >= t_event:
+                    r_in, r_out = t_in * cell, t_out * cell  # [m]
+                    while True:  # box side and top faces, floor: a run of the lowest rows
+                        if cz + m_hi * r_in < h:
+                            r = r_in
+                        elif m_hi < 0.0 and cz + m_hi * r_out < h:
+                            r = max((h - cz) / m_hi, r_in)
+                        else:
+                            break
+                        d = r * inv_norm
+                        depth[i, hi, j] = d if d < max_range else max_range
+                        label[i, hi, j] = (labels[w, iy, ix] if h > 0.0 else floor_label) if inside else wall_label
+                        hi -= 1
+                        if hi < lo:
+                            break
+                        m_hi = row_tan[hi] * inv_norm
+                    while lo <= hi and m_lo > 0.0 and cz + m_lo * r_out >= ceiling:  # the ceiling: the highest rows
+                        d = max((ceiling - cz) / m_lo, r_in) * inv_norm
+                        depth[i, lo, j] = d if d < max_range else max_range
+                        label[i, lo, j] = ceiling_label
+                        lo += 1
+                        m_lo = row_tan[lo] * inv_norm if lo < n_rows else 0.0
+                    # where the floor or the ceiling next resolves a row
+                    t_floor = -cz / m_hi / cell if m_hi < 0.0 else math.inf
+                    t_ceil = (ceiling - cz) / m_lo / cell if m_lo > 0.0 else math.inf
+                    t_event = min(t_floor, t_ceil)
                 if t_out >= reach:
                     break
                 t_in = t_out
