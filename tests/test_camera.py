@@ -165,6 +165,46 @@ def test_matches_brute_force_ray_march(hfov: float, height: int, width: int) -> 
     assert same_label == close
 
 
+def floorplan_env(n: int = 4) -> SimpleNamespace:
+    """``n`` robots at free poses in scenes A (rows 0, 1, ...) and D of navrl's floor-plan worlds."""
+    from navrl.worlds.sources import FloorPlanWorlds
+
+    worlds = FloorPlanWorlds(("A", "D"))
+    env = SimpleNamespace(num_envs=n, state=RobotState.zeros(n), world=np.arange(n) % 2, worlds=worlds)
+    worlds.bind(env)  # type: ignore[arg-type]
+    rng = np.random.default_rng(1)
+    for i in range(n):
+        while True:
+            x, y = rng.uniform(0, worlds.bounds_m[2]), rng.uniform(0, worlds.bounds_m[3])
+            if worlds.free(env.world[i : i + 1], np.array([x]), np.array([y]))[0]:
+                break
+        env.state.pose[i] = x, y, rng.uniform(-math.pi, math.pi)
+    env.state.z[:] = 1.8
+    return env
+
+
+def floorplan_classes() -> SemanticClasses:
+    from navrl.worlds.floorplan import CEILING, DOOR, FLOOR, SEMANTIC_CLASSES, WALL
+
+    return SemanticClasses(len(SEMANTIC_CLASSES), WALL, FLOOR, CEILING, DOOR)
+
+
+def test_renders_the_floor_plan_worlds() -> None:
+    """The camera on ``FloorPlanWorlds.stack`` (the world layer's contract) agrees with the ray march."""
+    env = floorplan_env()
+    c = CameraConfig(height=24, width=32)
+    cam = DepthCamera(c, floorplan_classes())
+    cam.bind(env)  # type: ignore[arg-type]
+    cam.update(env)  # type: ignore[arg-type]
+    stack = env.worlds.stack
+    assert cam.classes.floor == CLASSES.floor and cam.classes.ceiling == CLASSES.ceiling  # the test scenes' classes
+    for k in range(env.num_envs):
+        w = env.world[k]
+        depth, label = ray_march(stack.heights[w], stack.labels[w], env.state.pose[k], 1.8, c, claimed=cam.depth[k])
+        ok = np.abs(cam.depth[k] - depth) <= CELL
+        assert ok.mean() >= 0.999 and (cam.labels[k] == label)[ok].all()
+
+
 def test_wall_at_distance_reads_that_depth_on_every_pixel() -> None:
     for hfov, distances in ((ISAAC_HFOV_DEG, (0.5, 1.23, 2.5, 3.7)), (90.0, (0.4, 1.0, 1.45))):
         c = CameraConfig(hfov_deg=hfov)

@@ -17,7 +17,7 @@ from navrl.mapping import OccupancyGrid2D, OccupancyGrid2DConfig
 from navrl.mapping.occupancy2d import HOVERED, OBSTACLE, TRAVERSABLE, UNKNOWN
 from navrl.sensors.camera import CameraConfig, DepthCamera, PlanStack, SemanticView
 from navrl.sensors.map_view import MapCropSensor
-from test_camera import CELL, CLASSES, free_poses, make_env, random_plan
+from test_camera import CELL, CLASSES, floorplan_classes, floorplan_env, free_poses, make_env, random_plan
 
 RANK = np.array([0, 2, 3, 1])  # order of the cell values: unknown < hovered < traversable < obstacle
 
@@ -207,6 +207,28 @@ def test_known_and_coverage_count_cells() -> None:
     del env.worlds.reachable
     grid.bind(env)  # type: ignore[arg-type]
     assert grid.coverage(env) is None  # type: ignore[arg-type]
+
+
+def test_coverage_on_the_floor_plan_worlds() -> None:
+    """After a turn on the spot, coverage is the known share of ``FloorPlanWorlds.reachable`` (its ground truth)."""
+    env = floorplan_env()
+    cam = DepthCamera(CameraConfig(), floorplan_classes())
+    grid = OccupancyGrid2D(OccupancyGrid2DConfig(), cam)
+    env.maps = {"map": grid}
+    for part in (cam, grid):
+        part.bind(env)  # type: ignore[arg-type]
+    cam.reset(env, np.arange(4))  # type: ignore[arg-type]
+    grid.reset(env, np.arange(4))  # type: ignore[arg-type]
+    for _ in range(8):
+        env.state.pose[:, 2] += math.pi / 4
+        cam.update(env)  # type: ignore[arg-type]
+        grid.update(env)  # type: ignore[arg-type]
+    coverage: Any = grid.coverage(env)  # type: ignore[arg-type]
+    for k in range(4):
+        truth = env.worlds.reachable(k)
+        assert truth.shape == grid.shape
+        assert coverage[k] == pytest.approx(((grid.grid[k] != UNKNOWN) & truth).sum() / truth.sum())
+        assert 0.01 < coverage[k] < 1.0
 
 
 # ---------------------------------------------------------------------- the crop
