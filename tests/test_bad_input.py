@@ -8,6 +8,8 @@ import pytest
 
 import navrl
 from navrl.core.config import build
+from navrl.envs.lidar_nav import LidarNavConfig
+from navrl.envs.moose import MooseConfig
 from navrl.envs.rough_terrain import RoughTerrainConfig, RoughTerrainEnv
 
 SMALL = {"terrain": {"size_m": 40.0, "cell_m": 0.2}, "goal_distance_m": (5.0, 10.0)}
@@ -45,6 +47,17 @@ def test_config_from_nested_dict_and_yaml_lists():
     assert cfg.goal_distance_m == (12, 20) and cfg.terrain.cell_m == 0.2 and cfg.sensing == "zero"
     env = RoughTerrainEnv(config=cfg, goal_tolerance_m=2.0)
     assert env.config.goal_tolerance_m == 2.0 and env.config.terrain.cell_m == 0.2
+
+
+@pytest.mark.parametrize(
+    ("cls", "sub", "value"),
+    [(RoughTerrainConfig, "terrain", {"cell_m": 0.2}), (MooseConfig, "vehicle", RoughTerrainConfig()),
+     (LidarNavConfig, "world", None)],
+)  # fmt: skip
+def test_a_nested_config_of_the_wrong_type_is_named(cls, sub, value):
+    """Built directly (not through ``build``), a sub-config that is not its dataclass is refused by name."""
+    with pytest.raises(ValueError, match=rf"{cls.__name__}\.{sub} must be a \w+Config; got"):
+        cls(**{sub: value})
 
 
 @pytest.mark.parametrize(

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from navrl.core.composed import ComposedEnv, Recipe, RobotState, row_options
-from navrl.core.terms import TerminationTerm
+from navrl.core.composed import ComposedEnv, Map, Recipe, RobotState, row_options
+from navrl.core.terms import RewardTerm, TerminationTerm
 from navrl.sensors.state import GoalBearingSensor, PoseSensor
 from navrl.tasks import navigation as nav
 from navrl.tasks.spawn import FreeStartSpawner
@@ -82,3 +82,53 @@ def test_a_step_ends_episodes_with_the_outcomes_the_terms_name():
     assert info["final_info"]["outcome"].tolist() == ["success", "off_map"]
     assert info["final_info"]["is_success"].tolist() == [True, False]
     assert env.outcomes == ("off_map", "success", "timeout")
+
+
+class _VisitedCells(Map):
+    """A toy map: the unit cells each robot has stood in; its ground truth is the 400 cells of the world."""
+
+    def bind(self, env):
+        self.seen = [set() for _ in range(env.num_envs)]
+        self.order = []
+
+    def reset(self, env, rows):
+        self.order.append("reset")
+        for i in rows:
+            self.seen[i] = {tuple(np.floor(env.pose[i, :2]).astype(int))}
+
+    def update(self, env):
+        self.order.append(f"update at {env.pose[0, 0]:.1f}")  # the robot has moved: the map sees the new pose
+        for i in range(env.num_envs):
+            self.seen[i].add(tuple(np.floor(env.pose[i, :2]).astype(int)))
+
+    def known(self, env):
+        return np.array([float(len(s)) for s in self.seen])
+
+    def coverage(self, env):
+        return self.known(env) / 400.0
+
+
+def test_maps_are_reset_with_the_episode_and_updated_before_the_task_terms():
+    seen = {}
+
+    def newly_known(state):
+        seen["known_prev"], seen["known"], seen["coverage"] = state.known_prev, state.known, state.coverage
+        return state.known - state.known_prev
+
+    cells = _VisitedCells()
+    env = ComposedEnv(1, {}, _recipe(maps=[cells], rewards=[RewardTerm("new", newly_known)]), 10)
+    env.reset(seed=0, options={"start": [5.5, 5.5, 0.0]})
+    assert env.maps == {"map": cells} and cells.order == ["reset"]
+    _, reward, *_ = env.step(np.array([[1.0, 0.0]], np.float32))  # 5.5 -> 6.0: a new cell
+    assert cells.order[-1] == "update at 6.0" and reward.tolist() == [1.0]
+    assert seen["known_prev"].tolist() == [1.0] and seen["known"].tolist() == [2.0]
+    assert seen["coverage"].tolist() == [2.0 / 400]
+    _, reward, *_ = env.step(np.array([[0.0, 0.0]], np.float32))
+    assert reward.tolist() == [0.0]
+
+
+def test_a_recipe_with_two_maps_of_one_name_fails_early():
+    with pytest.raises(ValueError, match=r"Recipe\.maps need distinct names"):
+        ComposedEnv(1, {}, _recipe(maps=[_VisitedCells(), _VisitedCells()]), 10)
+    with pytest.raises(TypeError, match=r"Recipe\.maps must hold Maps"):
+        ComposedEnv(1, {}, _recipe(maps=[object()]), 10)

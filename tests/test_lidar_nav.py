@@ -488,5 +488,7 @@ def test_committed_lidar_nav_table_regenerates(scenario):
     for row, fresh in zip(rows, SEED002.rows(evaluations, ENV_ID), strict=True):
         for key in ("success_pct", "collision_pct", "out_of_bounds_pct", "timeout_pct", "success_ci95", "paired"):
             assert fresh[key] == row[key], (row["method"], key)
-        assert fresh["path_length_m"] == pytest.approx(row["path_length_m"], rel=1e-12), row["method"]
-        assert fresh["time_to_goal_s"] == pytest.approx(row["time_to_goal_s"], rel=1e-12), row["method"]
+        # Counts are exact; the continuous agents' paths differ in the last float bits across CPUs (torch's
+        # kernels: 4e-9 relative on an AMD EPYC against the machine that wrote the table), so means get 1e-6.
+        assert fresh["path_length_m"] == pytest.approx(row["path_length_m"], rel=1e-6), row["method"]
+        assert fresh["time_to_goal_s"] == pytest.approx(row["time_to_goal_s"], rel=1e-6), row["method"]

@@ -3,14 +3,16 @@
 An env module is a recipe (STYLE.md, after Isaac Lab's manager-based env and MiniGrid's
 ``core/`` vs ``envs/`` split): it names a **world source** (the worlds robots point into), a
 **robot** (batched state and ``step``), a list of **sensors** (each declares its observation
-entries and fills its rows), **task terms** (rewards, and terminations that name the outcome
-they cause), **monitors** (per-episode trackers such as a stuck detector), a **spawner** (what a
-new episode draws) and a renderer. :class:`ComposedEnv` owns everything they share:
+entries and fills its rows), **maps** (what the sensors saw, accumulated per row), **task terms**
+(rewards, and terminations that name the outcome they cause), **monitors** (per-episode trackers
+such as a stuck detector), a **spawner** (what a new episode draws) and a renderer.
+:class:`ComposedEnv` owns everything they share:
 
 - ``reset``: the per-row reset options (``world``, ``start``, ``goal``) validated once, the world
   draw, the spawner (whose rejection loop is :func:`rejection_sample`), derived state, sensors;
-- ``step``: robot step -> distance and path length -> :class:`~navrl.core.terms.TaskState` ->
-  monitors -> terminations (outcome codes) -> rewards -> sensors -> the render trail;
+- ``step``: robot step -> distance and path length -> sensors -> maps ->
+  :class:`~navrl.core.terms.TaskState` -> monitors -> terminations (outcome codes) -> rewards
+  -> the render trail;
 - episode info: ``final_info`` holds ``is_success``, ``outcome``, ``planned_distance_m``,
   ``travelled_distance_m``, ``final_pose`` and the env's :attr:`ComposedEnv.metric_names`;
   :attr:`ComposedEnv.outcomes` are the termination terms' names plus ``"timeout"``;
@@ -38,6 +40,7 @@ from numpy.typing import NDArray
 
 from navrl.core.batched_env import BatchedEnv, Obs
 from navrl.core.parts import (
+    Map,
     Monitor,
     ObsField,
     Opts,
@@ -57,6 +60,7 @@ __all__ = [
     "RESET_OPTIONS",
     "STATE_KEY",
     "ComposedEnv",
+    "Map",
     "Monitor",
     "ObsField",
     "Opts",
@@ -111,6 +115,8 @@ class Recipe:
     terminations: Sequence[TerminationTerm]
     spawner: Spawner
     monitors: Sequence[Monitor] = field(default_factory=tuple)
+    maps: Sequence[Map] = field(default_factory=tuple)
+    """Maps updated from the sensors every step; the first one feeds ``known`` / ``coverage`` of the task state."""
     goal_tolerance_m: float = 1.0
     """Success radius, for planners (the termination terms hold their own)."""
 
@@ -134,6 +140,8 @@ class ComposedEnv(BatchedEnv):
         self.config = config
         self.recipe = recipe
         self.worlds, self.robot, self.sensors = recipe.worlds, recipe.robot, list(recipe.sensors)
+        self.maps: dict[str, Map] = {m.name: m for m in recipe.maps}
+        """The recipe's maps by name."""
         self._rewards, self._terminations = list(recipe.rewards), list(recipe.terminations)
         self.outcome_names = ("running", *(t.name for t in self._terminations), "timeout")
         """Outcome names by code: termination terms 1..K in priority order, then the time limit."""
@@ -156,7 +164,7 @@ class ComposedEnv(BatchedEnv):
         """Distance driven in the current episode [m]."""
         self.reward_terms: dict[str, NDArray[np.float32]] = {}
         self._trail: list[tuple[float, float]] = []
-        for part in (self.worlds, self.robot, *self.sensors, *recipe.monitors):
+        for part in (self.worlds, self.robot, *self.sensors, *self.maps.values(), *recipe.monitors):
             part.bind(self)
 
     # ------------------------------------------------------------------ state views
@@ -200,6 +208,8 @@ class ComposedEnv(BatchedEnv):
             m.reset(self, rows)
         for s in self.sensors:
             s.reset(self, rows)
+        for mp in self.maps.values():
+            mp.reset(self, rows)
         if self.render_mode is not None and self.render_row in rows:
             self._trail = [(float(self.pose[self.render_row, 0]), float(self.pose[self.render_row, 1]))]
 
@@ -228,6 +238,12 @@ class ComposedEnv(BatchedEnv):
         pose = self.state.pose
         self.distance = np.hypot(self.goal[:, 0] - pose[:, 0], self.goal[:, 1] - pose[:, 1])
         self.travelled += np.hypot(pose[:, 0] - xy_prev[:, 0], pose[:, 1] - xy_prev[:, 1])
+        for s in self.sensors:
+            s.update(self)
+        main_map = next(iter(self.maps.values()), None)
+        known_prev = None if main_map is None else main_map.known(self).copy()
+        for mp in self.maps.values():
+            mp.update(self)
         elapsed = self.elapsed + 1
         state = TaskState(
             distance_prev,
@@ -239,6 +255,9 @@ class ComposedEnv(BatchedEnv):
             elapsed=elapsed,
             last_step=elapsed >= self.max_episode_steps,
             planned_distance=self.planned_distance,
+            known_prev=known_prev,
+            known=None if main_map is None else main_map.known(self),
+            coverage=None if main_map is None else main_map.coverage(self),
             outcome_names=self.outcome_names,
         )
         for m in self.recipe.monitors:
@@ -247,8 +266,6 @@ class ComposedEnv(BatchedEnv):
         state.outcome = self.outcome
         reward, self.reward_terms = compute_rewards(self._rewards, state)
         self._end_step(state, terminated)
-        for s in self.sensors:
-            s.update(self)
         if self.render_mode is not None:
             self._trail.append((float(pose[self.render_row, 0]), float(pose[self.render_row, 1])))
         return reward, terminated
@@ -353,8 +370,8 @@ class ComposedEnv(BatchedEnv):
         }
         info.update(self.worlds.planner_info(self))
         info.update(self.robot.planner_info(self))
-        for s in self.sensors:
-            info.update(s.planner_info(self))
+        for part in (*self.sensors, *self.maps.values()):
+            info.update(part.planner_info(self))
         info["goal_tolerance_m"] = self.recipe.goal_tolerance_m
         return info
 
@@ -378,11 +395,15 @@ def _check_recipe(r: Recipe) -> None:
     many: tuple[tuple[str, Sequence[object], type], ...] = (
         ("sensors", r.sensors, Sensor),
         ("monitors", r.monitors, Monitor),
+        ("maps", r.maps, Map),
     )
     for name, parts, base in many:
         bad = [p for p in parts if not isinstance(p, base)]
         if bad:
             raise TypeError(f"Recipe.{name} must hold {base.__name__}s; got {bad[0]!r}")
+    map_names = [m.name for m in r.maps]
+    if len(set(map_names)) != len(map_names):
+        raise ValueError(f"Recipe.maps need distinct names; got {map_names}")
     if not r.sensors:
         raise ValueError("Recipe.sensors is empty: an env must observe something")
     names = [t.name for t in r.terminations]

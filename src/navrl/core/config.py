@@ -58,6 +58,16 @@ def check_interval(field: str, value: tuple[float, float], low: float, high: flo
         )
 
 
+def check_nested(config: Any) -> None:
+    """Raise ``ValueError`` unless every field of ``config`` typed as a dataclass holds an instance of it
+    (a mapping left unbuilt, or another config, is caught here instead of deep in a kernel)."""
+    hints = typing.get_type_hints(type(config))
+    for f in dataclasses.fields(config):
+        cls, value = hints[f.name], getattr(config, f.name)
+        if dataclasses.is_dataclass(cls) and isinstance(cls, type) and not isinstance(value, cls):
+            raise ValueError(f"{type(config).__name__}.{f.name} must be a {cls.__name__}; got {value!r}")
+
+
 def _fmt(x: float) -> str:
     if x in (math.inf, -math.inf):
         return "inf" if x > 0 else "-inf"

@@ -2,7 +2,8 @@
 
 Each base class is the contract between the core loop and one layer above it: a
 :class:`WorldSource` (``navrl.worlds``), a :class:`Robot` (``navrl.robots``), a :class:`Sensor`
-(``navrl.sensors``), a :class:`Monitor` and a :class:`Spawner` (``navrl.tasks``). Every hook has
+(``navrl.sensors``), a :class:`Map` (``navrl.mapping``), a :class:`Monitor` and a
+:class:`Spawner` (``navrl.tasks``). Every hook has
 a do-nothing default, so a part overrides only what it uses; ``bind(env)`` is where a part
 allocates its per-row buffers, once the batch size is known. Parts are plain picklable objects.
 """
@@ -146,6 +147,36 @@ class Sensor(Part):
     def read(self, env: ComposedEnv, rows: NDArray[np.int64] | None) -> NDArray[Any]:
         """A keyed sensor's entry for ``rows`` (all when None), in an array the env never writes again."""
         raise NotImplementedError
+
+
+class Map(Part):
+    """What the robots have seen so far, one map per row, accumulated from the sensors.
+
+    The core resets a row's map with its episode (after the sensors, so the map starts from the
+    first view) and updates every map after the sensors on each step, before the task terms: a
+    reward term reads the newly known area from :class:`~navrl.core.terms.TaskState` (``known``,
+    ``known_prev``; ``coverage`` when the world gives a ground truth). A keyed sensor observes
+    the map through :meth:`crop`. Maps are what a robot could know, never privileged.
+    """
+
+    name: str = "map"
+    """The map's name in the recipe (``env.maps[name]``)."""
+
+    def update(self, env: ComposedEnv) -> None:
+        """Integrate the sensors' latest readings (all rows)."""
+        raise NotImplementedError
+
+    def known(self, env: ComposedEnv) -> NDArray[np.float64]:
+        """(N,) known (observed) area or volume of every row's map, in the map's unit (m^2 or m^3)."""
+        raise NotImplementedError
+
+    def coverage(self, env: ComposedEnv) -> NDArray[np.float64] | None:
+        """(N,) fraction in [0, 1] of the row's world's ground truth known; None when the world has none."""
+        return None
+
+    def crop(self, env: ComposedEnv, rows: NDArray[np.int64] | None) -> NDArray[Any]:
+        """The map around each robot of ``rows`` (all when None) as an observation entry."""
+        raise NotImplementedError(f"{type(self).__name__} has no crop")
 
 
 class Monitor(Part):

@@ -45,6 +45,13 @@ class TaskState:
     """Set by a stuck monitor (:mod:`navrl.tasks.monitors`) before the terminations."""
     best_distance_prev: NDArray[np.float64] | None = None
     """Smallest distance to the goal before this step (seed 003's d_min), set by a monitor."""
+    known_prev: NDArray[np.float64] | None = None
+    """Known area (or volume) of the robot's map before the step, for exploration rewards (the
+    recipe's first :class:`~navrl.core.parts.Map`; None without a map)."""
+    known: NDArray[np.float64] | None = None
+    """Known area (or volume) of the map after the step."""
+    coverage: NDArray[np.float64] | None = None
+    """Fraction of the world's ground truth the map knows after the step (None: no ground truth)."""
     outcome: NDArray[np.int8] | None = None
     """Outcome codes of this step (0 running, 1 + index of the termination term that fired),
     written before the rewards are computed."""

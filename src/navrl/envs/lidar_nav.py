@@ -83,7 +83,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.composed import ComposedEnv, Recipe
-from navrl.core.config import build, check_choice, check_range, replace
+from navrl.core.config import build, check_choice, check_nested, check_range, replace
 from navrl.core.single import SingleEnv
 from navrl.core.terms import RewardTerm, TerminationTerm
 from navrl.robots.unicycle import UnicycleConfig, UnicycleRobot
@@ -150,6 +150,7 @@ class LidarNavConfig:
     def __post_init__(self) -> None:
         name = type(self).__name__
         check_choice(f"{name}.sensing", self.sensing, SENSING)
+        check_nested(self)
         x0, y0, x1, y1 = self.world.bounds_m
         half = 0.5 * min(x1 - x0, y1 - y0)
         if (

@@ -99,7 +99,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.composed import ComposedEnv, Recipe, Sensor
-from navrl.core.config import build, check_choice, check_range, replace
+from navrl.core.config import build, check_choice, check_nested, check_range, replace
 from navrl.core.single import SingleEnv
 from navrl.core.terms import RewardTerm, TaskState, TerminationTerm
 from navrl.robots.diff_drive import DiffDriveConfig, DiffDriveRobot
@@ -176,15 +176,7 @@ class MooseConfig:
         name = type(self).__name__
         check_choice(f"{name}.sensing", self.sensing, SENSING)
         check_choice(f"{name}.stuck", self.stuck, STUCK_MODES)
-        for sub, cls in (
-            ("terrain", TerrainConfig),
-            ("pool", WorldPoolConfig),
-            ("vehicle", DiffDriveConfig),
-            ("lidar", Lidar3DConfig),
-            ("curriculum", CurriculumConfig),
-        ):
-            if not isinstance(getattr(self, sub), cls):
-                raise ValueError(f"{name}.{sub} must be a {cls.__name__}; got {getattr(self, sub)!r}")
+        check_nested(self)
         size = self.terrain.size_m
         check_start_goal_config(name, size, self.vehicle.radius_m, self.edge_margin_m, self.goal_tolerance_m,
                                 self.goal_distance_m, size)  # fmt: skip

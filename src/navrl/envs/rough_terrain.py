@@ -75,7 +75,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.composed import ComposedEnv, Recipe, Sensor
-from navrl.core.config import build, check_choice, check_range, replace
+from navrl.core.config import build, check_choice, check_nested, check_range, replace
 from navrl.core.single import SingleEnv
 from navrl.core.terms import RewardTerm, TerminationTerm
 from navrl.robots.grid_yaw import GridYawRobot, GridYawVehicleConfig
@@ -131,6 +131,7 @@ class RoughTerrainConfig:
     def __post_init__(self) -> None:
         name = type(self).__name__
         check_choice(f"{name}.sensing", self.sensing, SENSING)
+        check_nested(self)
         size = self.terrain.size_m
         check_range(f"{name}.patch.size_m", self.patch.size_m, 0.0, size, low_open=True)
         check_start_goal_config(name, size, self.vehicle.radius_m, self.edge_margin_m, self.goal_tolerance_m,
