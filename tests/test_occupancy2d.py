@@ -11,7 +11,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from navrl.core.composed import ComposedEnv, Recipe, Robot, Spawner, WorldSource
+from navrl.core.composed import ComposedEnv, Map, Recipe, Robot, Spawner, WorldSource
 from navrl.core.terms import RewardTerm, TerminationTerm
 from navrl.mapping import OccupancyGrid2D, OccupancyGrid2DConfig
 from navrl.mapping.occupancy2d import HOVERED, OBSTACLE, TRAVERSABLE, UNKNOWN
@@ -279,8 +279,8 @@ def test_map_crop_sensor_reads_the_named_map() -> None:
     assert all(space.contains(o) for o in obs)
     with pytest.raises(ValueError, match=r"MapCropSensor\.map_name 'voxels' names no map of the env; it has \['map'\]"):
         MapCropSensor("voxels").space(env)  # type: ignore[arg-type]
-    env.maps["bare"] = SimpleNamespace()
-    with pytest.raises(ValueError, match="has no crop_space"):
+    env.maps["bare"] = type("BareMap", (Map,), {})()
+    with pytest.raises(NotImplementedError, match="BareMap has no crop"):
         MapCropSensor("bare").space(env)  # type: ignore[arg-type]
 
 

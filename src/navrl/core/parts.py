@@ -178,6 +178,10 @@ class Map(Part):
         """The map around each robot of ``rows`` (all when None) as an observation entry."""
         raise NotImplementedError(f"{type(self).__name__} has no crop")
 
+    def crop_space(self, env: ComposedEnv) -> gym.Space[Any]:
+        """The ``gym.Space`` of one row of :meth:`crop` (called while the env builds its observation space)."""
+        raise NotImplementedError(f"{type(self).__name__} has no crop")
+
 
 class Monitor(Part):
     """A per-episode tracker that adds to the task state before the terminations (e.g. stuck)."""

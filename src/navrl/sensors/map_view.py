@@ -1,8 +1,8 @@
 """An observation entry that is a map's crop around each robot: any :class:`~navrl.core.parts.Map` with one.
 
-The sensor knows maps only through the core's protocol (``env.maps[name].crop(env, rows)``) and
-one duck-typed method, ``crop_space(env)``, the ``gym.Space`` of that crop; it never imports
-``navrl.mapping`` (the layer above it). The 2D traversability grid and a 3D voxel map are observed
+The sensor knows maps only through the core's protocol (``env.maps[name].crop(env, rows)`` and
+``crop_space(env)``, the ``gym.Space`` of that crop); it never imports ``navrl.mapping`` (the layer
+above it). The 2D traversability grid and a 3D voxel map are observed
 the same way. The map is read when the observation is built, after the step's map update.
 """
 
@@ -31,11 +31,7 @@ class MapCropSensor(Sensor):
         return maps[self.map_name]
 
     def space(self, env: ComposedEnv) -> gym.Space[Any]:
-        m = self._map(env)
-        crop_space = getattr(m, "crop_space", None)
-        if not callable(crop_space):
-            raise ValueError(f"MapCropSensor: map {self.map_name!r} ({type(m).__name__}) has no crop_space(env)")
-        return crop_space(env)
+        return self._map(env).crop_space(env)
 
     def read(self, env: ComposedEnv, rows: NDArray[np.int64] | None) -> NDArray[Any]:
         return self._map(env).crop(env, rows)
