@@ -20,7 +20,12 @@ if POINT_ID not in gym.registry:  # the <= 60-line env built from recipe parts o
     gym.register(POINT_ID, "point_env:make_single", max_episode_steps=200, vector_entry_point="point_env:PointNavEnv")
 ALL_IDS = (*navrl.ENV_IDS, POINT_ID)
 CASES = [(env_id, sensing) for env_id in ALL_IDS for sensing in sensing_modes(env_id)]
-TIME_LIMITS = {"navrl/RoughTerrain-v0": 1500, "navrl/Moose-v0": 1500, "navrl/LidarNav-v0": 600}
+TIME_LIMITS = {
+    "navrl/RoughTerrain-v0": 1500,
+    "navrl/Moose-v0": 1500,
+    "navrl/LidarNav-v0": 600,
+    "navrl/IndoorExplore-v0": 2800,
+}
 
 
 def _leaves(obs):

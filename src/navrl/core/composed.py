@@ -81,7 +81,8 @@ __all__ = [
 RESET_OPTIONS: dict[str, tuple[int, ...]] = {"world": (), "start": (3,), "goal": (2,)}
 """Per-row reset options and the shape of one row's value: world id, start (x, y, yaw), goal (x, y)."""
 STATE_KEY = "state"
-"""Dict key of the flat observation part when some sensor has an entry of its own."""
+"""Dict key of the flat observation part when some sensor has an entry of its own (absent when no sensor
+fills a flat column: a recipe of keyed sensors only observes their entries alone)."""
 
 
 def rejection_sample(env: ComposedEnv, rows: NDArray[np.int64], p: Spawner, opts: Opts) -> None:
@@ -295,7 +296,7 @@ class ComposedEnv(BatchedEnv):
         self._width = len(lows)
         if not self._keyed:
             return box, fields
-        entries: dict[str, gym.Space[Any]] = {STATE_KEY: box}
+        entries: dict[str, gym.Space[Any]] = {STATE_KEY: box} if self._width else {}  # no empty flat part
         for s in self._keyed:
             entries[str(s.key)] = s.space(self)
             fields[str(s.key)] = ObsField(s.key, slice(None))
@@ -309,7 +310,8 @@ class ComposedEnv(BatchedEnv):
             s.fill(self, sel, flat[:, columns])
         if not self._keyed:
             return flat
-        return {STATE_KEY: flat, **{str(s.key): s.read(self, rows) for s in self._keyed}}
+        keyed = {str(s.key): s.read(self, rows) for s in self._keyed}
+        return {STATE_KEY: flat, **keyed} if self._width else keyed
 
     def field(self, obs: Obs, name: str) -> NDArray[Any]:
         """The observation entry ``name`` (see :attr:`observation_fields`) of ``obs``."""

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-ENV_IDS = ("navrl/RoughTerrain-v0", "navrl/Moose-v0", "navrl/LidarNav-v0")
+ENV_IDS = ("navrl/RoughTerrain-v0", "navrl/Moose-v0", "navrl/LidarNav-v0", "navrl/IndoorExplore-v0")
 
 
 def sensing_modes(env_id: str) -> tuple[str, ...]:
@@ -37,4 +37,11 @@ def register_envs() -> None:
             entry_point="navrl.envs.lidar_nav:make_single",
             vector_entry_point="navrl.envs.lidar_nav:LidarNavEnv",
             max_episode_steps=600,  # 120 s of 0.2 s steps
+        )
+    if "navrl/IndoorExplore-v0" not in gym.registry:
+        gym.register(
+            id="navrl/IndoorExplore-v0",
+            entry_point="navrl.envs.indoor_explore:make_single",
+            vector_entry_point="navrl.envs.indoor_explore:IndoorExploreEnv",
+            max_episode_steps=2800,  # 700 s of 0.25 s steps (seed 001's episode time)
         )

@@ -1,5 +1,8 @@
 """Test sets: fixed, seeded lists of (world, start pose, goal) cases that every method runs.
 
+(A little over ~500 lines with issue 16's exploration sets: the case format, the shipped definitions
+and the drawing rule are one contract that the shipped files regenerate byte for byte from.)
+
 A test set is a small JSON file shipped in ``navrl/eval/test_sets/``. It names the env it belongs
 to and the env options that define its worlds (terrain generator, world seed), so a world id
 means the same terrain wherever the set is run; sensing and the policy are the caller's choice.
@@ -19,6 +22,10 @@ Shipped sets (:data:`DEFINITIONS`):
 - ``rough-terrain-1000``: the reporting set of Table I, drawn as ``rough-terrain-100`` is drawn
   but from 100 other unseen worlds x 10 cases: enough cases to tell methods apart (a 95 %
   interval of about +-1.5 points near 95 % success).
+- ``indoor-explore-268``: seed 001's 268 start poses (§5.2.2) of ``navrl/IndoorExplore-v0``, 67 in
+  each of the scenes A, B, C, D (world ids 0-3: the set pins ``world.scenes``); A and D are the
+  training scenes, B and C unseen. Exploration cases have no goal (``goal`` absent).
+- ``indoor-explore-procedural-100``: 100 unseen generated plans (their own world seed) x 1 start.
 
 Three kinds of case sets are never mixed up (DESIGN.md, "Evaluation protocol"): training worlds
 (the pool, ``pool.seed = 0``), **validation** sets (``purpose="validation"``: periodic evaluation
@@ -28,6 +35,8 @@ three never share a world:
 
 - ``rough-terrain-val`` (20 worlds x 10 cases), ``moose-val`` (10 x 10) and ``lidar-nav-val``
   (10 x 10): validation sets drawn like their env's test sets from other world and case seeds.
+- ``indoor-explore-val``: new starts in the training scenes A and D and starts in 8 generated plans
+  of another world seed (10 each); never in B or C, which the tables report.
 
 :func:`draw_test_set` draws a set like a shipped one from any seeds and sizes (``navrl testset
 generate --like rough-terrain-100 --world-seed S --case-seed C --worlds W --cases-per-world K
@@ -59,8 +68,8 @@ class TestCase:
     """World id (with the test set's env options, a fixed terrain)."""
     start: tuple[float, float, float]
     """Start pose x [m], y [m], yaw [rad]."""
-    goal: tuple[float, float]
-    """Goal x [m], y [m]."""
+    goal: tuple[float, float] | None
+    """Goal x [m], y [m]; None for a case without a goal (exploration)."""
 
     __test__ = False  # not a pytest class
 
@@ -87,18 +96,22 @@ class TestSet:
     def __post_init__(self) -> None:
         if self.purpose not in PURPOSES:
             raise ValueError(f"TestSet.purpose must be one of {PURPOSES}; got {self.purpose!r}")
+        if len({c.goal is None for c in self.cases}) > 1:
+            raise ValueError(f"test set {self.name!r} mixes cases with and without a goal")
 
     @property
     def worlds(self) -> list[int]:
         return sorted({c.world for c in self.cases})
 
     def options(self) -> dict[str, np.ndarray]:
-        """Reset options that place row i on case i."""
-        return {
+        """Reset options that place row i on case i (no ``goal`` for cases without one)."""
+        options = {
             "world": np.array([c.world for c in self.cases], np.int64),
             "start": np.array([c.start for c in self.cases], np.float64),
-            "goal": np.array([c.goal for c in self.cases], np.float64),
         }
+        if self.cases and self.cases[0].goal is not None:
+            options["goal"] = np.array([c.goal for c in self.cases], np.float64)
+        return options
 
     def to_json(self) -> str:
         data = {
@@ -114,7 +127,10 @@ class TestSet:
             "cases": [],
         }
         head = json.dumps(data, indent=1)[: -len("[]\n}")]
-        rows = [json.dumps({"world": c.world, "start": list(c.start), "goal": list(c.goal)}) for c in self.cases]
+        rows = [
+            json.dumps({"world": c.world, "start": list(c.start), **({"goal": list(c.goal)} if c.goal else {})})
+            for c in self.cases
+        ]
         return head + "[\n  " + ",\n  ".join(rows) + "\n ]\n}\n"  # one case per line
 
 
@@ -132,11 +148,15 @@ class TestSetDefinition:
     """The (cheapest) sensing the env is built with to draw the cases; they do not depend on it."""
     purpose: str = "test"
     world_seed_key: tuple[str, ...] = ("pool", "seed")
-    """Where in ``env_options`` the world seed lives."""
+    """Where in ``env_options`` the world seed lives; ``()``: the set's worlds are fixed scenes (no seed)."""
+    pool_size_key: tuple[str, ...] = ("pool", "size")
+    """Where in ``env_options`` the number of worlds held at once lives (sized to the set when present)."""
+    goals: bool = True
+    """Whether cases have a goal (exploration cases do not)."""
 
     @property
-    def world_seed(self) -> int:
-        return int(_get(self.env_options, self.world_seed_key))
+    def world_seed(self) -> int | None:
+        return int(_get(self.env_options, self.world_seed_key)) if self.world_seed_key else None
 
 
 MOOSE_TERRAIN: dict[str, Any] = {
@@ -146,6 +166,20 @@ MOOSE_TERRAIN: dict[str, Any] = {
     "perlin": {"amplitude_m": 10.0, "frequency_per_m": 0.04, "octaves": 1},
 }
 """Seed 003's terrain (200 m x 200 m, 1 m cells, one Perlin octave), pinned in its test sets."""
+
+INDOOR_PROCEDURAL: dict[str, Any] = {
+    "family": "corridor-rooms",
+    "rooms": [2, 5],
+    "room_size_m": [2.8, 6.0],
+    "hall_size_m": [8.0, 14.0],
+    "corridor_width_m": [1.1, 1.5],
+    "door_width_m": [0.8, 1.2],
+    "furniture_density": 0.15,
+    "tall_share": 0.3,
+    "max_size_m": 24.0,
+}
+"""The generated office plans of the exploration sets (:class:`navrl.worlds.floorplan_scenes.FloorPlanConfig`
+without its seed), pinned in their files."""
 
 DEFINITIONS: dict[str, TestSetDefinition] = {
     "rough-terrain-100": TestSetDefinition(
@@ -204,6 +238,60 @@ DEFINITIONS: dict[str, TestSetDefinition] = {
         "from 10 other terrain maps x 10 runs",
         purpose="validation",
     ),
+    "indoor-explore-268": TestSetDefinition(
+        env_id="navrl/IndoorExplore-v0",
+        env_options={"world": {"scenes": ["A", "B", "C", "D"], "procedural_worlds": 0}},
+        worlds=4,
+        cases_per_world=67,
+        seed=1_000_001,
+        description="seed 001 (5.2.2): 268 start poses, 67 in each of the scenes A, B, C, D (world ids 0-3); "
+        "A and D are the training scenes, B and C unseen in training; no goals",
+        sensing="O1",
+        world_seed_key=(),
+        pool_size_key=(),
+        goals=False,
+    ),
+    "indoor-explore-procedural-100": TestSetDefinition(
+        env_id="navrl/IndoorExplore-v0",
+        env_options={
+            "world": {
+                "scenes": [],
+                "procedural_worlds": 100,
+                "pool_size": 100,
+                "procedural": {**INDOOR_PROCEDURAL, "seed": 3_000_001},
+            }
+        },
+        worlds=100,
+        cases_per_world=1,
+        seed=3_000_001,
+        description="100 unseen generated office plans (corridor-rooms, world seed 3000001) x 1 start; no goals",
+        sensing="O1",
+        world_seed_key=("world", "procedural", "seed"),
+        pool_size_key=("world", "pool_size"),
+        goals=False,
+    ),
+    "indoor-explore-val": TestSetDefinition(
+        env_id="navrl/IndoorExplore-v0",
+        env_options={
+            "world": {
+                "scenes": ["A", "D"],
+                "procedural_worlds": 8,
+                "pool_size": 10,
+                "procedural": {**INDOOR_PROCEDURAL, "seed": 2_000_001},
+            }
+        },
+        worlds=10,
+        cases_per_world=10,
+        seed=2_000_001,
+        description="validation set of navrl/IndoorExplore-v0 (model selection during training): 10 new starts in "
+        "each training scene, A and D (world ids 0, 1), and 10 in each of 8 generated plans of world seed 2000001 "
+        "(ids 2-9); never in the unseen scenes B and C, which the tables report; no goals",
+        sensing="O1",
+        purpose="validation",
+        world_seed_key=("world", "procedural", "seed"),
+        pool_size_key=("world", "pool_size"),
+        goals=False,
+    ),
     "lidar-nav-val": TestSetDefinition(
         env_id="navrl/LidarNav-v0",
         env_options={"world": {"seed": 2_000_002}},
@@ -257,13 +345,20 @@ def draw_test_set(
     purpose = d.purpose if purpose is None else purpose
     for label, value, lo in (("world seed", world_seed, 0), ("case seed", case_seed, 0), ("worlds", worlds, 1),
                              ("cases per world", k, 1)):  # fmt: skip
+        if value is None and label == "world seed":
+            continue
         if not isinstance(value, int | np.integer) or isinstance(value, bool) or value < lo:
             raise ValueError(f"test set {label} must be an integer >= {lo}; got {value!r}")
     if purpose not in PURPOSES:
         raise ValueError(f"test set purpose must be one of {PURPOSES}; got {purpose!r}")
-    options = _set(d.env_options, d.world_seed_key, int(world_seed))
-    if "pool" in options:
-        options = _set(options, ("pool", "size"), min(int(worlds), MAX_POOL_SIZE))
+    if d.world_seed_key:
+        options = _set(d.env_options, d.world_seed_key, int(world_seed))  # type: ignore[arg-type]
+    elif world_seed is not None:
+        raise ValueError(f"test set {like!r} runs fixed scenes: it takes no world seed; got {world_seed!r}")
+    else:
+        options = dict(d.env_options)
+    if d.pool_size_key and d.pool_size_key[0] in options:
+        options = _set(options, d.pool_size_key, min(int(worlds), MAX_POOL_SIZE))
     env: Any = navrl.make_vec(d.env_id, num_envs=int(k), sensing=d.sensing, **options)
     cases: list[TestCase] = []
     for world in range(int(worlds)):
@@ -271,7 +366,7 @@ def draw_test_set(
         for i in range(int(k)):
             x, y, yaw = (round(float(v), 4) for v in env.pose[i])
             gx, gy = (round(float(v), 4) for v in env.goal[i])
-            cases.append(TestCase(world=world, start=(x, y, yaw), goal=(gx, gy)))
+            cases.append(TestCase(world=world, start=(x, y, yaw), goal=(gx, gy) if d.goals else None))
     env.close()
     name = name or f"{like}-like-w{world_seed}-c{case_seed}-{worlds}x{k}"
     if command is None:
@@ -381,16 +476,18 @@ def _parse(data: Any, path: Path) -> TestSet:
         try:
             world = c["world"]
             start = tuple(float(v) for v in c["start"])
-            goal = tuple(float(v) for v in c["goal"])
-        except (KeyError, TypeError, ValueError):
-            raise fail(f"case {k} must have 'world', 'start' [x, y, yaw] and 'goal' [x, y]") from None
-        if not isinstance(world, int) or world < 0 or len(start) != 3 or len(goal) != 2:
-            raise fail(f"case {k} must have an integer world >= 0, a 3-value start and a 2-value goal")
-        if not all(np.isfinite(start + goal)):
+            goal = None if c.get("goal") is None else tuple(float(v) for v in c["goal"])
+        except (KeyError, TypeError, ValueError, AttributeError):
+            raise fail(f"case {k} must have 'world', 'start' [x, y, yaw] and 'goal' [x, y] (or none)") from None
+        if not isinstance(world, int) or world < 0 or len(start) != 3 or (goal is not None and len(goal) != 2):
+            raise fail(f"case {k} must have an integer world >= 0, a 3-value start and a 2-value goal (or none)")
+        if not all(np.isfinite(start + (goal or ()))):
             raise fail(f"case {k} has a non-finite coordinate")
         cases.append(TestCase(world=world, start=start, goal=goal))
     if not cases:
         raise fail("it has no cases")
+    if len({c.goal is None for c in cases}) > 1:
+        raise fail("some cases have a goal and others none")
     purpose = data.get("purpose", "test")
     if purpose not in PURPOSES:
         raise fail(f"'purpose' must be one of {PURPOSES}; got {purpose!r}")

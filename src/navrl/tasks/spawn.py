@@ -1,7 +1,8 @@
 """Spawners of the composed env: where new episodes start and where their goals are.
 
-Both draw blocks of candidates through :func:`navrl.core.composed.rejection_sample` (row i from
-its own generator only) and honour the reset options ``start`` and ``goal``.
+Each draws blocks of candidates through :func:`navrl.core.composed.rejection_sample` (row i from
+its own generator only) and honours the reset option ``start``; the navigation spawners honour
+``goal`` too, the exploration one (:class:`ReachableStartSpawner`, seed 001) has no goal.
 """
 
 from __future__ import annotations
@@ -161,4 +162,106 @@ class FreeStartSpawner(Spawner):
         return (
             f"no free start found in world {env.worlds.world_id(env, row)}: the obstacles leave no room "
             f"{self.centre_padding_m} m from the goal and {self.edge_padding_m} m from the edge"
+        )
+
+
+class ReachableStartSpawner(Spawner):
+    """A start uniform over the reachable free space of the row's world, heading uniform, and no goal (seed 001).
+
+    Reachable free space: the ground-truth cells of the world (``worlds.reachable(row)``, bool on its
+    ``map_cell_m`` grid of ``bounds_m``) where the drone's disc is clear at flight height
+    (``worlds.free(slots, x, y)``). Each candidate takes 4 uniforms: a ground-truth cell (every cell
+    is equally likely: cells have one area), x and y inside it, the heading; a candidate whose disc
+    collides is rejected, so accepted starts are uniform over that space. The goal is the start's
+    (x, y): an exploration episode has none and nothing reads it.
+
+    ``fixed_poses`` K > 0: seed 001's training pose sets ("128 possible initial poses, half in Scene A,
+    half in Scene D"): every world has K poses, drawn once by the same rule from
+    ``default_rng([pose_seed, world_id])`` (whatever the rows or the batch), and a new episode takes
+    one of them uniformly (its first uniform picks it). The reset option ``start`` places a row
+    exactly, refused when the disc collides or leaves the map; ``goal`` is refused.
+    """
+
+    draws = 4
+
+    def __init__(self, fixed_poses: int = 0, pose_seed: int = 1, candidates: int = 32, attempts: int = 50) -> None:
+        self.fixed_poses, self.pose_seed = fixed_poses, pose_seed
+        self.candidates, self.attempts = candidates, attempts
+        self._fixed: dict[int, NDArray[np.float64]] = {}
+        """World id -> its (K, 3) fixed poses, drawn on first use."""
+
+    def check_options(self, env: ComposedEnv, rows: NDArray[np.int64], opts: Opts) -> None:
+        if "goal" in opts:
+            raise ValueError("reset option 'goal': an exploration episode has no goal (options: 'world', 'start')")
+
+    def place(self, env: ComposedEnv, rows: NDArray[np.int64], opts: Opts) -> None:
+        if "start" not in opts:
+            rejection_sample(env, rows, self, opts)
+        else:
+            env.pose[rows] = opts["start"][rows]
+            xy = env.pose[rows, :2]
+            worlds: Any = env.worlds
+            bad = ~inside(worlds.bounds_m, env.robot.radius_m, xy[:, 0], xy[:, 1])
+            bad |= ~worlds.free(env.world[rows], xy[:, 0].copy(), xy[:, 1].copy())
+            if bad.any():
+                k = int(np.argmax(bad))
+                world = worlds.world_id(env, int(rows[k]))
+                raise ValueError(
+                    f"reset option start={env.pose[rows[k]].tolist()} of row {rows[k]} collides (the drone's disc "
+                    f"touches something at flight height or leaves the map) in world {world}"
+                )
+            env.pose[rows, 2] = wrap_angle(env.pose[rows, 2])
+        env.goal[rows] = env.pose[rows, :2]
+
+    def _candidates(
+        self, env: ComposedEnv, row: int, u: NDArray[np.float64]
+    ) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
+        """(ok, poses) of candidates (M,) drawn from uniforms ``u`` (M, 4) on row ``row``'s world."""
+        worlds: Any = env.worlds
+        truth = worlds.reachable(row)
+        cells = np.flatnonzero(truth)
+        if cells.size == 0:
+            raise RuntimeError(f"world {worlds.world_id(env, row)} of row {row} has no reachable cell to start in")
+        iy, ix = np.divmod(cells[np.minimum((u[:, 0] * cells.size).astype(np.int64), cells.size - 1)], truth.shape[1])
+        c, (x0, y0) = worlds.map_cell_m, worlds.bounds_m[:2]
+        poses = np.stack([x0 + (ix + u[:, 1]) * c, y0 + (iy + u[:, 2]) * c, math.pi * (2 * u[:, 3] - 1)], axis=-1)
+        slots = np.full(len(u), env.world[row], np.int64)
+        return worlds.free(slots, poses[:, 0], poses[:, 1]), poses
+
+    def fixed(self, env: ComposedEnv, row: int) -> NDArray[np.float64]:
+        """The (K, 3) fixed poses of row ``row``'s world (``fixed_poses`` K > 0)."""
+        wid = int(env.worlds.world_id(env, row))
+        if wid not in self._fixed:
+            rng, found = np.random.default_rng([self.pose_seed, wid]), []
+            for _ in range(self.attempts * max(1, self.fixed_poses)):
+                ok, poses = self._candidates(env, row, rng.random((self.candidates, self.draws)))
+                found.append(poses[ok])
+                if sum(len(p) for p in found) >= self.fixed_poses:
+                    break
+            else:
+                raise RuntimeError(self.failure(env, row))
+            self._fixed[wid] = np.concatenate(found)[: self.fixed_poses]
+        return self._fixed[wid]
+
+    def propose(
+        self, env: ComposedEnv, rows: NDArray[np.int64], u: NDArray[np.float64], opts: Opts
+    ) -> tuple[NDArray[np.bool_], tuple[NDArray[Any], ...]]:
+        ok = np.zeros(u.shape[:2], np.bool_)
+        poses = np.zeros((*u.shape[:2], 3))
+        for k, row in enumerate(rows.tolist()):
+            if self.fixed_poses:
+                pool = self.fixed(env, row)
+                poses[k] = pool[np.minimum((u[k, :, 0] * len(pool)).astype(np.int64), len(pool) - 1)]
+                ok[k] = True
+            else:
+                ok[k], poses[k] = self._candidates(env, row, u[k])
+        return ok, (poses,)
+
+    def accept(self, env: ComposedEnv, rows: NDArray[np.int64], values: tuple[NDArray[Any], ...]) -> None:
+        env.pose[rows] = values[0]
+
+    def failure(self, env: ComposedEnv, row: int) -> str:
+        return (
+            f"no start with the drone's disc clear found in world {env.worlds.world_id(env, row)} after "
+            f"{self.attempts} x {self.candidates} candidates: its reachable cells leave almost no room"
         )
