@@ -9,6 +9,9 @@ facts"), so the encoder is sized to a 32 x 32 input.
 
 Use with ``PPO("MultiInputPolicy", env, policy_kwargs={"features_extractor_class": PatchStateExtractor})``.
 
+``ImageStackExtractor`` reads observations made only of images and map crops (``navrl/IndoorExplore-v0``:
+depth, semantics, map): one patch-embedding CNN per entry, concatenated.
+
 Self-attention (seed 000, "self-attention modules"), off by default: ``attention=True`` adds
 :class:`SpatialAttention` on the patch CNN's last feature map ("1 x 1 convolution added before
 softmax") and :class:`StateAttention` on the state vector ("FC layer -> tanh -> FC layer ->
@@ -276,3 +279,68 @@ class StateAttentionExtractor(BaseFeaturesExtractor):
         gates = self.state_attention(state)
         self.last_attention = {"state": gates.detach().cpu()}
         return state * gates
+
+
+class ImageStackExtractor(BaseFeaturesExtractor):
+    """One small CNN per 3-D entry of a ``Dict`` observation (images and map crops), concatenated.
+
+    Made for ``navrl/IndoorExplore-v0`` (seed 001): ``depth`` (1, 48, 64) float in [0, 4],
+    ``semantics`` (K, 48, 64) and ``map`` (4, C, C) one-hot uint8, every entry scaled by
+    ``1 / high`` of its space (depth to [0, 1]; one-hot stays 0 / 1). Per entry: a patch embedding
+    (convolution whose stride is its kernel, ``p = patch.get(key, max(1, min(H, W) // 12))``: 4 px
+    for 48 x 64 images, 5 cells for a 61 x 61 crop, 3 for 41 x 41), ReLU, a 3 x 3 stride-2
+    convolution where the patch grid is at least 3 x 3, ReLU, flatten, Linear to ``features``, ReLU.
+    Seed 001 used two pretrained ResNet18s, which need weights this project cannot download; patch
+    embeddings are what trains fast on a CPU (:data:`LAYOUTS`, ``patchify``). ``features_dim`` is
+    ``features`` times the number of entries; the policy's ``net_arch`` (seed 001: [128, 64] for the
+    actor and the critic) comes after. Flat entries (1-D Boxes), if any, pass through a Linear to
+    ``features`` too.
+    """
+
+    def __init__(
+        self,
+        observation_space: gym.Space,
+        features: int = 64,
+        channels: tuple[int, int] = (16, 32),
+        patch: dict[str, int] | None = None,
+    ) -> None:
+        name = type(self).__name__
+        if not isinstance(observation_space, gym.spaces.Dict) or not observation_space.spaces:
+            raise ValueError(f"{name} needs a Dict observation space; got {observation_space}")
+        channels = tuple(channels)  # type: ignore[assignment]  # a YAML list is fine too
+        if len(channels) != 2 or not all(isinstance(c, int) and c >= 1 for c in channels):
+            raise ValueError(f"{name}.channels must be two positive ints; got {channels!r}")
+        if not isinstance(features, int) or features < 1:
+            raise ValueError(f"{name}.features must be a positive int; got {features!r}")
+        patch = dict(patch or {})
+        unknown = sorted(set(patch) - set(observation_space.spaces))
+        if unknown:
+            raise ValueError(f"{name}.patch names no entry of the observation: {unknown}")
+        super().__init__(observation_space, features_dim=features * len(observation_space.spaces))
+        self.keys = list(observation_space.spaces)
+        nets: dict[str, nn.Module] = {}
+        scales: dict[str, float] = {}
+        for key, space in observation_space.spaces.items():
+            if not isinstance(space, gym.spaces.Box) or len(space.shape) not in (1, 3):
+                raise ValueError(f"{name}: entry {key!r} must be a 1-D or 3-D Box; got {space}")
+            high = float(space.high.max())
+            scales[key] = 1.0 / high if math.isfinite(high) and high > 0 else 1.0
+            if len(space.shape) == 1:
+                nets[key] = nn.Sequential(nn.Linear(space.shape[0], features), nn.ReLU())
+                continue
+            c_in, h, w = space.shape
+            p = patch.get(key, max(1, min(h, w) // 12))
+            if not isinstance(p, int) or not 1 <= p <= min(h, w):
+                raise ValueError(f"{name}.patch[{key!r}] must be an int in [1, {min(h, w)}]; got {p!r}")
+            layers: list[nn.Module] = [nn.Conv2d(c_in, channels[0], kernel_size=p, stride=p), nn.ReLU()]
+            if min(h // p, w // p) >= 3:
+                layers += [nn.Conv2d(channels[0], channels[1], kernel_size=3, stride=2), nn.ReLU()]
+            conv = nn.Sequential(*layers, nn.Flatten())
+            with th.no_grad():
+                n_out = conv(th.zeros(1, c_in, h, w)).shape[1]
+            nets[key] = nn.Sequential(conv, nn.Linear(n_out, features), nn.ReLU())
+        self.nets = nn.ModuleDict(nets)
+        self.scales = scales
+
+    def forward(self, observations: TensorDict) -> th.Tensor:
+        return th.cat([self.nets[k](observations[k] * self.scales[k]) for k in self.keys], dim=1)

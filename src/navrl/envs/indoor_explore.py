@@ -247,7 +247,7 @@ def indoor_config(
         check_choice("IndoorExploreEnv sensing", sensing, SENSING)
         observations, _, semantics = sensing.partition("-")
         implied = {"observations": observations, **({"semantics": semantics} if semantics else {})}
-        clash = {k: v for k, v in implied.items() if k in fields and fields[k] != v}
+        clash = {k: fields[k] for k, v in implied.items() if k in fields and fields[k] != v}
         if clash:
             raise ValueError(f"sensing {sensing!r} contradicts {clash} given with it")
         fields = {**implied, **fields}

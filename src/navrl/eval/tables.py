@@ -11,6 +11,8 @@ against its matching baseline on the same cases (:mod:`navrl.eval.stats`).
   env's own ``metrics`` included).
 - :data:`SEED002`: seed 002's lidar table (per scenario: success, collision, out-of-bounds and
   timeout rates, path length and time to goal over the successes, planning time).
+- :data:`SEED001`: seed 001's exploration table (Fig. 5.8-5.9: per scene, coverage, time, collision
+  and success rates), with the seed's own rows beside.
 
 :func:`tables_for` names the tables an env's report holds; :data:`MATCHING_BASELINES` the
 baseline(s) each learned row is tested against (seed 000's pairing by sensing range, Greedy and
@@ -19,6 +21,7 @@ A* for seed 003, DWA for seed 002).
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -28,6 +31,7 @@ import numpy as np
 from navrl.eval.evaluate import Evaluation
 from navrl.eval.records import STUCK
 from navrl.eval.stats import paired_test, wilson_interval
+from navrl.worlds.floorplan_scenes import SCENE_NAMES
 
 OUTCOME_HEADERS = {
     "tip_over": "Tip-over (%)",
@@ -52,6 +56,7 @@ MATCHING_BASELINES: dict[str, Callable[[Evaluation], tuple[str, ...]]] = {
     "navrl/RoughTerrain-v0": _rough_terrain_baselines,
     "navrl/Moose-v0": lambda ev: ("greedy", "a-star"),
     "navrl/LidarNav-v0": lambda ev: ("dwa",),
+    "navrl/IndoorExplore-v0": lambda ev: ("frontier",),
 }
 """Env id -> the baseline methods a learned row is compared with (in the same scenario)."""
 
@@ -306,7 +311,106 @@ SEED002 = TableSpec(
     ),
 )
 
-TABLES: dict[str, tuple[TableSpec, ...]] = {"navrl/LidarNav-v0": (SEED002,)}
+SEED001_PAPER: dict[str, dict[str, tuple[float, float, float, float]]] = {
+    "O1+A1": {"A": (69, 1978.11, 21, 57), "D": (93, 406, 28, 92), "B": (57, 1814.16, 43, 0),
+              "C": (54, 1264.16, 74, 4)},
+    "O2full+A1": {"A": (59, 1023.86, 77, 47), "D": (81, 257.07, 56, 78), "B": (58, 1942.13, 58, 0),
+                  "C": (31, 871.72, 84, 1)},
+    "O1+A2": {"A": (72, 2417.95, 28, 65), "D": (98, 582.4, 6, 100), "B": (70, 2613.68, 18, 0),
+              "C": (61, 2432.22, 29, 5)},
+    "O1+A2+RNN": {"A": (73, 2400.86, 26, 64), "D": (95, 597.25, 19, 94), "B": (70, 2627.38, 12, 0),
+                  "C": (59, 2160.89, 45, 5)},
+}  # fmt: skip
+"""Seed 001's Fig. 5.8-5.9, model -> scene -> (coverage %, "average episode time (s)", collision %, success %).
+Its time column exceeds its own 700 s limit, so it is read as 0.25 s steps (issue 16)."""
+SEED001_SCENES = {"A": "A (train)", "D": "D (train)", "B": "B (unseen)", "C": "C (unseen)"}
+SEED001_STEP_S = 0.25
+"""The step the seed's time column is read in [s]."""
+
+
+def scene_of(record: Any) -> str:
+    """The scene name of an exploration record (its ``scene`` metric), ``"procedural"`` for a generated plan."""
+    index = int(record.metrics.get("scene", -1))
+    return SCENE_NAMES[index] if index >= 0 else "procedural"
+
+
+def _on_scene(ev: Evaluation, scene: str) -> Evaluation:
+    return dataclasses.replace(ev, records=[r for r in ev.records if scene_of(r) == scene])
+
+
+def seed001_rows(evaluations: Sequence[Evaluation], env_id: str = "") -> list[dict[str, Any]]:
+    """Rows of seed 001's Fig. 5.8-5.9 per scene (A, D, B, C, other scenes, generated plans) and method:
+    coverage (mean and std [%] of the final coverage), time (s and steps), success (coverage >= 80 % at
+    the end) and every outcome rate with 95 % intervals, a learned row's paired sign test against
+    ``frontier`` on the scene's cases; then the seed's own rows for its scenes (``cases`` empty)."""
+    columns = outcome_columns(evaluations, ("collision", "complete", "timeout"))
+    order = [*SEED001_SCENES, *sorted({scene_of(r) for ev in evaluations for r in ev.records} - set(SEED001_SCENES))]
+    order.sort(key=lambda s: s == "procedural")
+    rows: list[dict[str, Any]] = []
+    for scene in order:
+        parts = [part for ev in evaluations if (part := _on_scene(ev, scene)).records]
+        if not parts:
+            continue
+        for part in parts:
+            coverage = 100.0 * np.array([r.metrics.get("coverage", np.nan) for r in part.records])
+            rows.append(
+                {
+                    "scene": SEED001_SCENES.get(scene, scene),
+                    "method": label(part),
+                    "cases": len(part.records),
+                    "coverage_pct": float(coverage.mean()),
+                    "coverage_std": float(coverage.std()),
+                    "time_s": float(np.mean([r.time_s for r in part.records])),
+                    "steps": float(np.mean([r.steps for r in part.records])),
+                    **rate_columns(part, columns),
+                    "paired": paired_columns(part, parts, env_id or "navrl/IndoorExplore-v0"),
+                }
+            )
+        for model, values in SEED001_PAPER.items() if scene in SEED001_SCENES else ():
+            cov, steps, collision, success = values[scene]
+            paper = {"scene": SEED001_SCENES[scene], "method": f"seed 001: {model}", "cases": "",
+                     "coverage_pct": float(cov), "time_s": steps * SEED001_STEP_S, "steps": float(steps),
+                     "collision_pct": float(collision), "success_pct": float(success), "paired": []}  # fmt: skip
+            rows.append({k: paper.get(k, None if k.endswith("_ci95") else "") for k in rows[-1]})
+    return rows
+
+
+def _seed001_headers(rows: list[dict[str, Any]]) -> dict[str, str]:
+    outcomes = [
+        k.removesuffix("_pct") for k in rows[0] if k.endswith("_pct") and k not in ("success_pct", "coverage_pct")
+    ]
+    return {
+        "scene": "scene",
+        "method": "method",
+        "cases": "cases",
+        "coverage_pct": "area coverage (%)",
+        "time_s": "avg episode time (s)",
+        "steps": "avg steps",
+        "collision_pct": "collision rate (%)",
+        "success_pct": "success rate (%)",
+        **{f"{o}_pct": outcome_header(o).lower() for o in outcomes if o != "collision"},
+        "paired": "paired vs frontier (wins / losses, sign-test p)",
+    }
+
+
+SEED001 = TableSpec(
+    "seed001",
+    "per scene (seed 001, Fig. 5.8-5.9: A and D are its training scenes, B and C unseen)",
+    seed001_rows,
+    _seed001_headers,
+    notes=(
+        "Success: coverage of the ground truth >= 80 % at the episode's end, whatever ended it (seed 001), so "
+        "success + collision can exceed 100 %. Coverage: mean over the cases of the final coverage. The seed's "
+        "rows: its 'average episode time (s)' exceeds its 700 s limit and is read as 0.25 s steps (seconds = "
+        "steps x 0.25).",
+        _RATE_NOTE,
+    ),
+)
+
+TABLES: dict[str, tuple[TableSpec, ...]] = {
+    "navrl/LidarNav-v0": (SEED002,),
+    "navrl/IndoorExplore-v0": (SEED001, SEED003),
+}
 """The tables of an env's report where they are not seed 000's and seed 003's."""
 
 
