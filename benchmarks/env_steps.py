@@ -6,7 +6,9 @@ The reference, measured in the same run on the same machine, is Gymnasium's nump
 ``CartPoleVectorEnv`` at N = 1,024; every figure is also given as a ratio to it (machines here
 are noisy, ratios less so). Issue 2's targets at N = 1,024: >= 1,000,000 steps/s for zero-range,
 >= 200,000 steps/s for local-range. Issue 7's target for ``navrl/LidarNav-v0`` (15 obstacles,
-100 beams): >= 100,000 steps/s at N = 1,024 (``--envs lidar-nav`` runs only it).
+100 beams): >= 100,000 steps/s at N = 1,024 (``--envs lidar-nav`` runs only it). Issue 16's target for
+``navrl/IndoorExplore-v0`` (A1 actions, O1: depth camera + map crop): >= 20,000 steps/s at N = 1,024
+(``--envs indoor-explore``; always at N = 1,024, random actions, so rows collide and restart often).
 """
 
 from __future__ import annotations
@@ -49,7 +51,10 @@ def main() -> None:
     parser.add_argument("--sizes", type=int, nargs="+", default=[1, 64, 1024])
     parser.add_argument("--out", default="benchmarks/results/env_steps.json")
     parser.add_argument(
-        "--envs", nargs="+", default=["rough-terrain", "lidar-nav"], choices=["rough-terrain", "lidar-nav"]
+        "--envs",
+        nargs="+",
+        default=["rough-terrain", "lidar-nav", "indoor-explore"],
+        choices=["rough-terrain", "lidar-nav", "indoor-explore"],
     )
     args = parser.parse_args()
 
@@ -92,6 +97,22 @@ def main() -> None:
                 }
             )
             print(f"LidarNav {sensing:15s} N={n:5d}: {sps:12,.0f} steps/s  ({sps / reference:.3f} x reference)")
+    # navrl/IndoorExplore-v0 (issue 16): A1 + O1, scenes A and D; target >= 20,000 steps/s at N = 1,024
+    if "indoor-explore" in args.envs:
+        n = 1024
+        env = navrl.make_vec("navrl/IndoorExplore-v0", num_envs=n, preset="a1-o1")
+        sps = steps_per_second(env, n, args.seconds, lambda: rng.integers(6, size=n))
+        rows.append(
+            {
+                "env": "navrl/IndoorExplore-v0",
+                "sensing": "O1",
+                "actions": "A1",
+                "num_envs": n,
+                "steps_per_s": round(sps),
+                "ratio_to_reference": sps / reference,
+            }
+        )
+        print(f"IndoorExplore A1 O1       N={n:5d}: {sps:12,.0f} steps/s  ({sps / reference:.3f} x reference)")
     atomic_write_json(
         args.out,
         {

@@ -417,7 +417,7 @@ def test_image_stack_extractor_and_the_ppo_preset(monkeypatch: Any) -> None:
     import torch as th
 
     import navrl.agents.train as train_module
-    from navrl.agents.extractors import ImageStackExtractor
+    from navrl.agents.extractors import ImageStackExtractor, PatchEmbedding
     from navrl.agents.train import build_model, make_env, resolve_config
 
     for sensing, width in (("O1", 128), ("O2-full", 192), ("S-filtered", 128)):
@@ -425,6 +425,12 @@ def test_image_stack_extractor_and_the_ppo_preset(monkeypatch: Any) -> None:
         ex = ImageStackExtractor(space)
         batch = {k: th.as_tensor(np.stack([s.sample() for _ in range(3)])).float() for k, s in space.spaces.items()}
         assert ex(batch).shape == (3, width) and ex.features_dim == width
+    embed, conv = PatchEmbedding(3, 5, 4), th.nn.Conv2d(3, 5, 4, stride=4)  # the same function as the conv
+    with th.no_grad():
+        conv.weight.copy_(embed.linear.weight.reshape(5, 3, 4, 4))
+        conv.bias.copy_(embed.linear.bias)
+        x = th.rand(2, 3, 13, 18)
+        th.testing.assert_close(embed(x), conv(x), atol=1e-5, rtol=1e-5)
     with pytest.raises(ValueError, match=r"ImageStackExtractor\.patch names no entry of the observation: \['x'\]"):
         ImageStackExtractor(space, patch={"x": 2})
     monkeypatch.setitem(train_module.PRESET_FILES, "navrl/IndoorExplore-v0", "indoor_explore.yaml")

@@ -281,20 +281,38 @@ class StateAttentionExtractor(BaseFeaturesExtractor):
         return state * gates
 
 
+class PatchEmbedding(nn.Module):
+    """A convolution whose stride is its kernel ``p``, written as a reshape and one ``Linear`` (the input is
+    cropped to whole patches): the same function as ``Conv2d(c_in, c_out, p, stride=p)``, with a backward
+    pass that is one matrix product (2-5x faster than the convolution's on this CPU, issue 16)."""
+
+    def __init__(self, c_in: int, c_out: int, p: int) -> None:
+        super().__init__()
+        self.p = p
+        self.linear = nn.Linear(c_in * p * p, c_out)
+
+    def forward(self, x: th.Tensor) -> th.Tensor:
+        b, c, h, w = x.shape
+        p = self.p
+        nh, nw = h // p, w // p
+        x = x[:, :, : nh * p, : nw * p].reshape(b, c, nh, p, nw, p).permute(0, 2, 4, 1, 3, 5)
+        return self.linear(x.reshape(b, nh, nw, c * p * p)).permute(0, 3, 1, 2)
+
+
 class ImageStackExtractor(BaseFeaturesExtractor):
     """One small CNN per 3-D entry of a ``Dict`` observation (images and map crops), concatenated.
 
     Made for ``navrl/IndoorExplore-v0`` (seed 001): ``depth`` (1, 48, 64) float in [0, 4],
-    ``semantics`` (K, 48, 64) and ``map`` (4, C, C) one-hot uint8, every entry scaled by
-    ``1 / high`` of its space (depth to [0, 1]; one-hot stays 0 / 1). Per entry: a patch embedding
-    (convolution whose stride is its kernel, ``p = patch.get(key, max(1, min(H, W) // 12))``: 4 px
-    for 48 x 64 images, 5 cells for a 61 x 61 crop, 3 for 41 x 41), ReLU, a 3 x 3 stride-2
-    convolution where the patch grid is at least 3 x 3, ReLU, flatten, Linear to ``features``, ReLU.
-    Seed 001 used two pretrained ResNet18s, which need weights this project cannot download; patch
-    embeddings are what trains fast on a CPU (:data:`LAYOUTS`, ``patchify``). ``features_dim`` is
-    ``features`` times the number of entries; the policy's ``net_arch`` (seed 001: [128, 64] for the
-    actor and the critic) comes after. Flat entries (1-D Boxes), if any, pass through a Linear to
-    ``features`` too.
+    ``semantics`` (K, 48, 64) and ``map`` (4, C, C) one-hot uint8; an entry whose space's ``high`` is
+    not 1 is scaled by ``1 / high`` (depth to [0, 1]). Per entry: a :class:`PatchEmbedding` of
+    ``p = patch.get(key, max(1, min(H, W) // 12))`` (4 px for 48 x 64 images, 5 cells for a 61 x 61
+    crop, 3 for 41 x 41; a last partial row or column of patches is dropped) to ``channels[0]``,
+    ReLU, a 3 x 3 stride-2 convolution to ``channels[1]`` where the patch grid is at least 3 x 3,
+    ReLU, flatten, Linear to ``features``, ReLU. Seed 001 used two pretrained ResNet18s, which need
+    weights this project cannot download; patch embeddings are what trains fast on a CPU
+    (:data:`LAYOUTS`, ``patchify``). ``features_dim`` is ``features`` times the number of entries;
+    the policy's ``net_arch`` (seed 001: [128, 64] for the actor and the critic) comes after. Flat
+    entries (1-D Boxes), if any, pass through a Linear to ``features`` too.
     """
 
     def __init__(
@@ -319,12 +337,13 @@ class ImageStackExtractor(BaseFeaturesExtractor):
         super().__init__(observation_space, features_dim=features * len(observation_space.spaces))
         self.keys = list(observation_space.spaces)
         nets: dict[str, nn.Module] = {}
-        scales: dict[str, float] = {}
+        self.scales: dict[str, float] = {}
         for key, space in observation_space.spaces.items():
             if not isinstance(space, gym.spaces.Box) or len(space.shape) not in (1, 3):
                 raise ValueError(f"{name}: entry {key!r} must be a 1-D or 3-D Box; got {space}")
             high = float(space.high.max())
-            scales[key] = 1.0 / high if math.isfinite(high) and high > 0 else 1.0
+            if math.isfinite(high) and high > 0 and high != 1.0:
+                self.scales[key] = 1.0 / high
             if len(space.shape) == 1:
                 nets[key] = nn.Sequential(nn.Linear(space.shape[0], features), nn.ReLU())
                 continue
@@ -332,7 +351,7 @@ class ImageStackExtractor(BaseFeaturesExtractor):
             p = patch.get(key, max(1, min(h, w) // 12))
             if not isinstance(p, int) or not 1 <= p <= min(h, w):
                 raise ValueError(f"{name}.patch[{key!r}] must be an int in [1, {min(h, w)}]; got {p!r}")
-            layers: list[nn.Module] = [nn.Conv2d(c_in, channels[0], kernel_size=p, stride=p), nn.ReLU()]
+            layers: list[nn.Module] = [PatchEmbedding(c_in, channels[0], p), nn.ReLU()]
             if min(h // p, w // p) >= 3:
                 layers += [nn.Conv2d(channels[0], channels[1], kernel_size=3, stride=2), nn.ReLU()]
             conv = nn.Sequential(*layers, nn.Flatten())
@@ -340,7 +359,10 @@ class ImageStackExtractor(BaseFeaturesExtractor):
                 n_out = conv(th.zeros(1, c_in, h, w)).shape[1]
             nets[key] = nn.Sequential(conv, nn.Linear(n_out, features), nn.ReLU())
         self.nets = nn.ModuleDict(nets)
-        self.scales = scales
 
     def forward(self, observations: TensorDict) -> th.Tensor:
-        return th.cat([self.nets[k](observations[k] * self.scales[k]) for k in self.keys], dim=1)
+        out = []
+        for k in self.keys:
+            x = observations[k]
+            out.append(self.nets[k](x * self.scales[k] if k in self.scales else x))
+        return th.cat(out, dim=1)
