@@ -428,7 +428,7 @@ def test_image_stack_extractor_and_the_ppo_preset(monkeypatch: Any) -> None:
     embed, conv = PatchEmbedding(3, 5, 4), th.nn.Conv2d(3, 5, 4, stride=4)  # the same function as the conv
     with th.no_grad():
         conv.weight.copy_(embed.linear.weight.reshape(5, 3, 4, 4))
-        conv.bias.copy_(embed.linear.bias)
+        conv.bias.copy_(embed.linear.bias)  # type: ignore[union-attr]
         x = th.rand(2, 3, 13, 18)
         th.testing.assert_close(embed(x), conv(x), atol=1e-5, rtol=1e-5)
     with pytest.raises(ValueError, match=r"ImageStackExtractor\.patch names no entry of the observation: \['x'\]"):
