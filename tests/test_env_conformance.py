@@ -201,7 +201,10 @@ def test_every_env_declares_its_outcomes_metrics_and_named_observations(env_id):
     """What evaluation reads: ``env.outcomes``, ``final_info``'s fixed keys plus ``metric_names``, and
     ``observation_fields`` naming every observation column exactly once."""
     env = _batched(env_id, 4, max_episode_steps=5)
-    assert env.outcomes[-1] == "timeout" and "success" in env.outcomes and len(set(env.outcomes)) == len(env.outcomes)
+    assert env.outcomes[-1] == "timeout" and len(set(env.outcomes)) == len(env.outcomes)
+    success_is_an_outcome = "coverage" not in env.metric_names
+    if success_is_an_outcome:  # an exploration env's success is its coverage at the end, whatever ended it
+        assert "success" in env.outcomes
     obs, _ = env.reset(seed=0)
     env.single_action_space.seed(0)
     info = {}
@@ -210,9 +213,14 @@ def test_every_env_declares_its_outcomes_metrics_and_named_observations(env_id):
     final = info["final_info"]  # every row ends at the time limit (or before)
     fixed = {"is_success", "outcome", "planned_distance_m", "travelled_distance_m", "final_pose"}
     assert fixed | set(env.metric_names) | {"episode_return", "episode_length"} == {k for k in final if k[0] != "_"}
-    assert set(final["outcome"]) <= set(env.outcomes)
+    ended = final.get("_outcome", np.ones(4, bool))  # rows that ended earlier and restarted have no entry
+    assert ended.any() and set(final["outcome"][ended]) <= set(env.outcomes)
     assert final["final_pose"].shape == (4, 3)
-    np.testing.assert_array_equal(final["is_success"], final["outcome"] == "success")
+    if success_is_an_outcome:
+        np.testing.assert_array_equal(final["is_success"][ended], final["outcome"][ended] == "success")
+    else:
+        success = final["coverage"][ended] >= env.config.success_coverage
+        np.testing.assert_array_equal(final["is_success"][ended], success)
     covered = {}
     for name, where in env.observation_fields.items():
         part = env.field(obs, name)
@@ -220,7 +228,7 @@ def test_every_env_declares_its_outcomes_metrics_and_named_observations(env_id):
         if where.key is None or where.key == "state":
             for c in range(*where.columns.indices(10_000)):
                 covered[c] = covered.get(c, 0) + 1
-    state = obs if not isinstance(obs, dict) else obs["state"]
+    state = obs if not isinstance(obs, dict) else obs.get("state", np.zeros((4, 0)))  # all entries keyed: no state
     assert covered == dict.fromkeys(range(state.shape[1]), 1)
     with pytest.raises(KeyError, match="observes no 'nothing'"):
         env.field(obs, "nothing")

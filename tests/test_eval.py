@@ -35,7 +35,9 @@ def test_shipped_test_sets_regenerate_byte_for_byte(name):
 
 def test_bad_test_set_names_and_files(tmp_path):
     with pytest.raises(
-        ValueError, match=r"unknown test set 'nope'; known: lidar-nav-100, lidar-nav-val, moose-10x10, moose-val, "
+        ValueError,
+        match=r"unknown test set 'nope'; known: indoor-explore-268, indoor-explore-procedural-100, "
+        r"indoor-explore-val, lidar-nav-100, lidar-nav-val, moose-10x10, moose-val, ",
     ):
         load_test_set("nope")
     with pytest.raises(ValueError, match=r"does not exist"):

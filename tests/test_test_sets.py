@@ -29,6 +29,7 @@ def test_every_shipped_set_has_its_own_worlds_and_every_env_a_validation_set():
         "navrl/RoughTerrain-v0": "rough-terrain-val",
         "navrl/Moose-v0": "moose-val",
         "navrl/LidarNav-v0": "lidar-nav-val",
+        "navrl/IndoorExplore-v0": "indoor-explore-val",
     }
     for env_id, name in VALIDATION_SETS.items():
         ts = load_test_set(name)

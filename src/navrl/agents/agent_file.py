@@ -315,7 +315,7 @@ class AgentPolicy:
 
     def act(self, obs: Any, info: Any = None) -> NDArray[np.int64]:
         if self._recurrent:
-            n = len(obs["state"]) if isinstance(obs, dict) else len(obs)
+            n = len(next(iter(obs.values()))) if isinstance(obs, dict) else len(obs)  # rows of any entry
             starts = np.asarray(info["new_episode"]) if info and "new_episode" in info else np.zeros(n, bool)
             actions, self._state = self.model.predict(
                 obs, state=self._state, episode_start=starts, deterministic=self.deterministic

@@ -47,6 +47,7 @@ PRESET_FILES = {
     "navrl/RoughTerrain-v0": "rough_terrain.yaml",
     "navrl/Moose-v0": "moose.yaml",
     "navrl/LidarNav-v0": "lidar_nav.yaml",
+    "navrl/IndoorExplore-v0": "indoor_explore.yaml",
 }
 CSV_COLUMNS = (
     "time/total_timesteps",

@@ -72,10 +72,10 @@ class Evaluation:
         return str(self.options.get("scenario", ""))
 
 
-ADOPTED = ("scenario",)
+ADOPTED = ("scenario", "preset")
 """Env options an agent brings to its evaluation unless told otherwise: the named task variant it
-was trained in (LidarNav's seed 002 scenarios). Everything else it was trained with is compared,
-not taken over (a test set defines its worlds; see :meth:`AgentPolicy.check_env`)."""
+was trained in (LidarNav's seed 002 scenarios, IndoorExplore's seed 001 presets). Everything else
+it was trained with is compared, not taken over (a test set defines its worlds; see :meth:`AgentPolicy.check_env`)."""
 
 
 def env_options(
