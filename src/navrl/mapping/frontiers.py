@@ -158,7 +158,8 @@ def bfs_frontier(
         _frontier_mask(grid, diagonal, mask)
         eligible = np.empty((ny, nx), np.int32)
         label8(mask, min_cluster, eligible)
-    passable = np.full(ny * nx, -1, np.int8)  # lazily computed: -1 not yet, 0 no, 1 yes
+    near = radius_cells >= 1.0  # other cells' obstacles count
+    passable = np.full(ny * nx if near else 0, -1, np.int8)  # lazily computed: -1 not yet, 0 no, 1 yes
     queue = np.empty(ny * nx, np.int64)
     start = sy * nx + sx
     parent[start] = start
@@ -177,13 +178,19 @@ def bfs_frontier(
             j = jy * nx + jx
             if parent[j] != -1:
                 continue
-            if d >= 4:  # diagonal: both cells beside the step must be passable (no corner cutting)
-                if not _passable_cached(grid, cx + NEIGHBOUR_DX[d], cy, radius_cells, passable):
+            if near:  # passable = traversable and no obstacle centre within the radius (cached)
+                if d >= 4 and not (  # diagonal: both cells beside the step must pass too (no corner cutting)
+                    _passable_cached(grid, jx, cy, radius_cells, passable)
+                    and _passable_cached(grid, cx, jy, radius_cells, passable)
+                ):
                     continue
-                if not _passable_cached(grid, cx, cy + NEIGHBOUR_DY[d], radius_cells, passable):
+                if not _passable_cached(grid, jx, jy, radius_cells, passable):
                     continue
-            if not _passable_cached(grid, jx, jy, radius_cells, passable):
-                continue
+            else:  # radius < 1 cell: passable = traversable
+                if d >= 4 and not (is_traversable(grid[cy, jx]) and is_traversable(grid[jy, cx])):
+                    continue
+                if not is_traversable(grid[jy, jx]):
+                    continue
             parent[j] = c
             queue[tail] = j
             tail += 1
@@ -241,15 +248,16 @@ def aim_point(grid: NDArray[np.uint8], ix: int, iy: int, offset: float) -> tuple
 
 
 @nb.njit(cache=True)
-def clearance(grid: NDArray[np.uint8], px: float, py: float, reach: int) -> float:
-    """Distance [cells] from point (px, py) (cell units) to the nearest obstacle square (or outside cell)
-    within ``reach`` cells; ``reach + 1`` when there is none."""
+def clearance(grid: NDArray[np.uint8], px: float, py: float, reach: int, skip_x: int, skip_y: int) -> float:
+    """Distance [cells] from point (px, py) (cell units) to the nearest obstacle square (or cell outside the
+    grid) within ``reach`` cells, cell (skip_x, skip_y) not counted (the drone's own: it may hold furniture
+    beside the drone); ``reach + 1`` when there is none."""
     ny, nx = grid.shape
     cx, cy = math.floor(px), math.floor(py)
     best = reach + 1.0
     for jy in range(cy - reach, cy + reach + 1):
         for jx in range(cx - reach, cx + reach + 1):
-            if 0 <= jx < nx and 0 <= jy < ny and grid[jy, jx] != OBSTACLE:
+            if (0 <= jx < nx and 0 <= jy < ny and grid[jy, jx] != OBSTACLE) or (jx == skip_x and jy == skip_y):
                 continue
             dx = max(max(jx - px, 0.0), px - (jx + 1))
             dy = max(max(jy - py, 0.0), py - (jy + 1))
@@ -260,15 +268,19 @@ def clearance(grid: NDArray[np.uint8], px: float, py: float, reach: int) -> floa
 @nb.njit(cache=True)
 def segment_clear(grid: NDArray[np.uint8], ax: float, ay: float, bx: float, by: float, keep: float, reach: int) -> bool:
     """The segment (ax, ay) -> (bx, by) (cell units), sampled every quarter cell after its start, runs through
-    known traversable cells at least ``keep`` cells from every obstacle square."""
+    known traversable cells at least ``keep`` cells from every obstacle square; the start's cell counts as
+    traversable and not as an obstacle (see :func:`clearance`)."""
     ny, nx = grid.shape
+    sx, sy = math.floor(ax), math.floor(ay)
     n = max(1, math.ceil(4.0 * math.hypot(bx - ax, by - ay)))
     for i in range(1, n + 1):
         x, y = ax + (bx - ax) * i / n, ay + (by - ay) * i / n
         ix, iy = math.floor(x), math.floor(y)
-        if ix < 0 or iy < 0 or ix >= nx or iy >= ny or not is_traversable(grid[iy, ix]):
+        if ix < 0 or iy < 0 or ix >= nx or iy >= ny:
             return False
-        if clearance(grid, x, y, reach) < keep:
+        if not (is_traversable(grid[iy, ix]) or (ix == sx and iy == sy)):
+            return False
+        if clearance(grid, x, y, reach, sx, sy) < keep:
             return False
     return True
 

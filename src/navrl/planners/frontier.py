@@ -24,8 +24,9 @@
    used, in A1 too: the camera looks where the drone flies, while sideways and backward steps enter
    cells the camera has not seen.
 4. **Look** when the target is reached (within ``reach_m``) and still a frontier: turn toward its unknown
-   neighbours for up to ``look_steps`` steps. A target still a frontier after that, or one whose path made
-   no progress for ``stall_steps`` steps, is given up for the episode (never chosen again).
+   neighbours for up to ``look_steps`` steps. A target still a frontier after that, or one the drone has
+   come no closer to (fewer path cells left than ever) for ``stall_steps`` steps, is given up for the
+   episode (never chosen again).
 5. **Stop** when no reachable frontier is left: :attr:`FrontierExplorer.done` turns True for the row (for
    the env's optional map-agnostic stop and the tables) and the drone hovers, alternating turn left and
    turn right. It stays done until the row's next episode (hovering reveals nothing new).
@@ -39,11 +40,13 @@ episode (``new_episode``, whose memory is cleared). Nothing of the world.
 **Defaults** chosen on procedural plans only (``FloorPlanConfig(seed=1000)``, world ids 0-23 of both
 families, 8 starts each: 384 episodes of at most 2,800 steps, the camera's 47.2 deg and 4 m emulated by
 64 rays at flight height marking the 0.4 m map as the seed's map does, the floor plans' own disc
-collision test): coverage 98.3 %, success (coverage >= 80 %) 96.9 %, collisions 3.4 % with
-``lookahead_m`` 0.8; 98.9 %, 98.2 %, 2.1 % with 1.0 (the default); ``clearance_margin_m`` 0.05: 2.9 %
-collisions, 0.07 or more shuts the two-cell doorways (coverage 86 %); ``wall_offset_cells`` 0.35
-instead of 0.5: 6.8 % collisions (192 episodes). Every collision seen was with a wall end or column part in a cell the
-map held as (hovered) traversable: the camera had seen through the cell but never hit that part.
+collision test). With the defaults: coverage 99.0 %, success (coverage >= 80 %) 98.4 %, collisions
+1.6 %. One change at a time: ``lookahead_m`` 0.8: 2.9 % collisions; ``clearance_margin_m`` 0.05: 2.3 %
+(0.07 or more shuts the two-cell doorways: 86 % coverage); ``wall_offset_cells`` 0.35: 6.2 %;
+``look_steps`` 4 / 6 / 8 / 10 / 12: 2.1 / 2.1 / 0.5 / 1.3 / 1.3 % (within the noise of 384 episodes,
+about +-0.6 points); ``stall_steps`` 20: unchanged. Every collision looked at was with a wall end or
+column part in a cell the map held as (hovered) traversable: the camera had seen through the cell but
+never hit that part (a 47 deg camera does not see beside the drone).
 
 One numba kernel runs steps 1-5 for every robot (``prange`` over rows); a plan is a BFS that stops at the
 first frontier, so only rows that re-plan pay for a search.
@@ -123,7 +126,8 @@ class FrontierExplorerConfig:
     """Steps spent turning toward a reached target's unknown neighbours before it is given up, in [0, 1000]
     (16 turns of 0.25 rad: more than half a circle)."""
     stall_steps: int = 40
-    """A target whose path has made no progress for this many steps is given up, in [1, 10000]."""
+    """A target the drone has come no closer to (in path cells left) for this many steps is given up, in
+    [1, 10000]."""
     path_cells: int = 512
     """Path cells kept per robot, in [2, 100000]; a longer path is followed to its last kept cell, then
     re-planned."""
@@ -170,9 +174,7 @@ class FrontierExplorer:
 
     def __init__(self, config: FrontierExplorerConfig | dict[str, Any] | None = None) -> None:
         self.config = build(FrontierExplorerConfig, config)
-        self._shape: tuple[int, ...] = ()
-        self.done = np.zeros(0, np.bool_)
-        """(N,) rows with no reachable frontier left (hovering until their next episode)."""
+        self.reset()
 
     def reset(self, n: int = 0, map_shape: tuple[int, int] = (0, 0)) -> None:
         """Forget every row's memory (and size it for ``n`` rows of ``map_shape`` maps)."""
@@ -180,9 +182,10 @@ class FrontierExplorer:
         self._mode = np.zeros(n, np.int64)
         self._goal = np.zeros((n, 2), np.int64)
         self._path = np.zeros((n, self.config.path_cells, 2), np.int32)
-        self._counts = np.zeros((n, 7), np.int64)  # kept, full length; progress, stall, look; flip; escape
+        self._counts = np.zeros((n, 8), np.int64)  # explore_step's docstring
         self._ignored = np.zeros(self._shape, np.bool_)
         self.done = np.zeros(n, np.bool_)
+        """(N,) rows with no reachable frontier left (hovering until their next episode)."""
         self.replans = np.zeros(n, np.int64)
         """(N,) searches run per row since its episode began (diagnostics)."""
 
@@ -240,13 +243,16 @@ def _bearing_error(px: float, py: float, yaw: float, ax: float, ay: float) -> fl
 def _forward_ok(
     grid: NDArray[np.uint8], px: float, py: float, yaw: float, step_c: float, keep_c: float, here: float, reach: int
 ) -> bool:
-    """A forward step from (px, py, yaw) (cell units) ends in a known traversable cell, at least ``keep_c``
-    from every obstacle square or no closer than ``here`` (the clearance now)."""
+    """A forward step from (px, py, yaw) (cell units) ends in a known traversable cell (or the drone's own),
+    at least ``keep_c`` from every obstacle square but the drone's cell, or no closer than ``here`` (now)."""
+    cx, cy = math.floor(px), math.floor(py)
     fx, fy = px + step_c * math.cos(yaw), py + step_c * math.sin(yaw)
     ix, iy = math.floor(fx), math.floor(fy)
-    if ix < 0 or iy < 0 or ix >= grid.shape[1] or iy >= grid.shape[0] or not is_traversable(grid[iy, ix]):
+    if ix < 0 or iy < 0 or ix >= grid.shape[1] or iy >= grid.shape[0]:
         return False
-    ahead = clearance(grid, fx, fy, reach)
+    if not (is_traversable(grid[iy, ix]) or (ix == cx and iy == cy)):
+        return False
+    ahead = clearance(grid, fx, fy, reach, cx, cy)
     return ahead >= keep_c or ahead >= here
 
 
@@ -288,7 +294,9 @@ def explore_step(
     out: NDArray[np.int64],
 ) -> None:
     """One decision of every robot (module docstring); ``counts`` columns: kept path length, full path
-    length, progress index, stall counter, look counter, hover flip, escape turn (0 none, 1 left, 2 right).
+    length, progress index, stall counter, look counter, hover flip, escape turn (0 none, 1 left, 2 right),
+    fewest path cells left to the target so far (progress is a new low: re-planning toward the same
+    target keeps it).
     Lengths in metres are turned into cells."""
     ny, nx = grids.shape[1], grids.shape[2]
     lookahead_c, reach_c, replan_c, keep_c = lookahead / cell, reach / cell, replan_dist / cell, keep_out / cell
@@ -300,6 +308,7 @@ def explore_step(
             mode[k] = _PLAN
             ignored[k] = False
             counts[k, :] = 0
+            goal[k, 0], goal[k, 1] = -1, -1
             replans[k] = 0
         px, py, yaw = (pose[k, 0] - origin[k, 0]) / cell, (pose[k, 1] - origin[k, 1]) / cell, pose[k, 2]
         cx = min(max(math.floor(px), 0), nx - 1)
@@ -308,7 +317,7 @@ def explore_step(
             if not is_frontier(grid, goal[k, 0], goal[k, 1], diagonal) or (always and mode[k] == _FOLLOW):
                 mode[k] = _PLAN  # seen (or, with replan="always", every step; a look runs its course)
         if mode[k] == _FOLLOW:
-            for j in range(counts[k, 2], counts[k, 0]):
+            for j in range(counts[k, 2] + 1, counts[k, 0]):  # the cells ahead (the drone's may hold furniture)
                 if not is_traversable(grid[path[k, j, 1], path[k, j, 0]]):
                     mode[k] = _PLAN  # blocked
                     break
@@ -322,11 +331,12 @@ def explore_step(
                 if g < 0:
                     mode[k] = _DONE
                     continue
-                goal[k, 0], goal[k, 1] = g % nx, g // nx
                 counts[k, 1] = trace_path(parent, g, nx, path[k])
                 counts[k, 0] = min(counts[k, 1], path.shape[1])
-                counts[k, 2:5] = 0
-                counts[k, 6] = 0
+                counts[k, 2], counts[k, 4] = 0, 0
+                if goal[k, 0] != g % nx or goal[k, 1] != g // nx:  # a new target (the same one keeps its
+                    goal[k, 0], goal[k, 1] = g % nx, g // nx  # stall count and escape turn)
+                    counts[k, 3], counts[k, 6], counts[k, 7] = 0, 0, counts[k, 1]
                 mode[k] = _FOLLOW
             elif m == _FOLLOW:
                 n_path, i0 = counts[k, 0], counts[k, 2]
@@ -338,8 +348,9 @@ def explore_step(
                 if best_d > replan_c:
                     mode[k] = _PLAN  # off the path
                     continue
-                if best > i0:
-                    counts[k, 2], counts[k, 3] = best, 0
+                counts[k, 2] = best
+                if counts[k, 1] - best < counts[k, 7]:  # progress: fewer path cells left than ever before
+                    counts[k, 7], counts[k, 3] = counts[k, 1] - best, 0
                 else:
                     counts[k, 3] += 1
                 if counts[k, 3] > stall_steps:
@@ -351,7 +362,7 @@ def explore_step(
                     mode[k] = _PLAN if counts[k, 0] < counts[k, 1] else _LOOK
                     counts[k, 4] = 0
                     continue
-                here = clearance(grid, px, py, keep_reach)
+                here = clearance(grid, px, py, keep_reach, math.floor(px), math.floor(py))
                 i0 = counts[k, 2]
                 near_x, near_y = -1.0, -1.0  # the first aim point after the progress index, half a step away
                 ax, ay = aim_point(grid, path[k, i0, 0], path[k, i0, 1], wall_offset)
@@ -380,7 +391,9 @@ def explore_step(
                 elif (abs(e_far) <= tol or abs(e_near) <= near_tol) and free:
                     action = forward
                 elif abs(e_far) <= tol or abs(e_near) <= tol:  # facing the path, but the step is unsafe
-                    if goal_d <= lookahead_c + reach_c:  # just short of the target: look at its unknown side
+                    tx, ty = goal[k, 0] + 0.5, goal[k, 1] + 0.5
+                    if goal_d <= lookahead_c + reach_c and segment_clear(grid, px, py, tx, ty, 0.0, 0):
+                        # just short of a target in sight: look at its unknown side from here
                         mode[k] = _LOOK
                         counts[k, 4] = 0
                         continue
