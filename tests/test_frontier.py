@@ -10,7 +10,12 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from navrl.mapping.frontiers import frontier_cells, frontier_clusters, nearest_reachable_frontier
+from navrl.mapping.frontiers import (
+    any_reachable_frontier,
+    frontier_cells,
+    frontier_clusters,
+    nearest_reachable_frontier,
+)
 from navrl.planners.frontier import (
     FrontierExplorer,
     FrontierExplorerConfig,
@@ -197,6 +202,24 @@ def test_bfs_min_cluster_size_skips_small_clusters():
     assert far[0] == 7
 
 
+def test_any_reachable_frontier_equals_row_by_row_search():
+    rng = np.random.default_rng(5)
+    grids = np.stack([random_grid(rng, (12, 15), p=(0.1, 0.5, 0.3, 0.1)) for _ in range(40)])
+    grids[::3][grids[::3] == 0] = 1  # every third map fully known: no frontier at all
+    grids[1::3, 5, :] = 2  # a wall across: the start may be cut off from the unknown
+    grids[1::3, 6:, :][grids[1::3, 6:, :] == 0] = 1
+    cells = np.stack([rng.integers(0, 15, 40), rng.integers(0, 12, 40)], axis=1)
+    for radius in (0.0, 1.0):
+        expected = [
+            nearest_reachable_frontier(g, tuple(c), radius) is not None for g, c in zip(grids, cells, strict=True)
+        ]
+        got = any_reachable_frontier(grids, cells, radius)
+        np.testing.assert_array_equal(got, expected)
+        assert 0 < got.sum() < len(got)
+    with pytest.raises(ValueError, match="start_cells must be integers"):
+        any_reachable_frontier(grids, cells[:3])
+
+
 # ----------------------------------------------------------------------------- exploration in a 3-room world
 def three_rooms() -> np.ndarray:
     """Obstacle cells (24, 36) of a 14.4 m x 9.6 m plan on the 0.4 m grid: a corridor along the bottom,
@@ -323,6 +346,7 @@ def test_random_explorer_is_reproducible_and_uniform():
     assert np.abs(counts - 1 / 6).max() < 0.02
     c = RandomExplorer({"seed": 8})
     assert not np.array_equal(np.stack([c.act(None, random_info(5)) for _ in range(50)]), runs_a[:50])
+    np.testing.assert_array_equal(RandomExplorer(seed=7).act(None, random_info(5)), runs_a[0])
     a2 = RandomExplorer({"seed": 3})
     assert set(np.unique(np.stack([a2.act(None, random_info(4, "A2")) for _ in range(300)]))) == {0, 1, 2}
 

@@ -24,7 +24,8 @@ Cells are named ``(ix, iy)`` (column, row), as a world point ``(x, y)`` lies in 
   clearance when it follows the path instead (:class:`~navrl.planners.frontier.FrontierExplorer`). The
   start cell is expanded whatever it holds (the drone's own cell may hold furniture) and is the goal when
   it is a frontier itself. Unknown and obstacle cells are never entered. The first frontier cell taken
-  from the queue is a nearest one by path length.
+  from the queue is a nearest one by path length. :func:`any_reachable_frontier` answers for a batch of
+  maps at once (the map-agnostic stop: no reachable frontier left).
 - **Clearance** (:func:`clearance`, :func:`segment_clear`, :func:`aim_point`): distances from a point to
   the obstacle cells, each taken as a whole square (cells outside the grid count as obstacles), in cell
   units, for a planner that follows a path on the map.
@@ -42,6 +43,8 @@ from typing import Any
 import numba as nb
 import numpy as np
 from numpy.typing import NDArray
+
+from navrl.core.kernels import batch_kernel
 
 UNKNOWN, TRAVERSABLE, OBSTACLE, HOVERED = 0, 1, 2, 3
 """Cell values of the map (:mod:`navrl.mapping.occupancy2d`)."""
@@ -334,6 +337,13 @@ def frontier_clusters(
     return labels, int(count)
 
 
+def _check_search(radius_cells: Any, connectivity: Any, min_cluster_size: Any, size: int, who: str) -> bool:
+    if not (isinstance(radius_cells, int | float) and 0.0 <= radius_cells <= 16.0) or isinstance(radius_cells, bool):
+        raise ValueError(f"{who}: radius_cells must be in [0, 16]; got {radius_cells!r}")
+    _check_int(f"{who} min_cluster_size", min_cluster_size, 1, size)
+    return _check_connectivity(connectivity, who)
+
+
 def nearest_reachable_frontier(
     grid: NDArray[np.uint8],
     start_cell: tuple[int, int],
@@ -359,10 +369,7 @@ def nearest_reachable_frontier(
         raise ValueError(
             f"{who}: start_cell must lie in the grid (ix in [0, {nx}), iy in [0, {ny})); got {start_cell!r}"
         )
-    if not (isinstance(radius_cells, int | float) and 0.0 <= radius_cells <= 16.0) or isinstance(radius_cells, bool):
-        raise ValueError(f"{who}: radius_cells must be in [0, 16]; got {radius_cells!r}")
-    diagonal = _check_connectivity(connectivity, who)
-    min_cluster_size = _check_int(f"{who} min_cluster_size", min_cluster_size, 1, g.size)
+    diagonal = _check_search(radius_cells, connectivity, min_cluster_size, g.size, who)
     if ignored is None:
         ignored_arr = np.zeros(g.shape, np.bool_)
     else:
@@ -370,9 +377,54 @@ def nearest_reachable_frontier(
         if ignored_arr.shape != g.shape:
             raise ValueError(f"{who}: ignored must have the grid's shape {g.shape}; got {ignored_arr.shape}")
     parent = np.empty(g.size, np.int64)
-    goal = bfs_frontier(g, sx, sy, float(radius_cells), diagonal, min_cluster_size, ignored_arr, parent)
+    goal = bfs_frontier(g, sx, sy, float(radius_cells), diagonal, int(min_cluster_size), ignored_arr, parent)
     if goal < 0:
         return None
     path = np.empty((g.size, 2), np.int32)
     length = trace_path(parent, goal, nx, path)
     return (int(goal % nx), int(goal // nx)), path[:length].astype(np.int64)
+
+
+def any_reachable_frontier(
+    grids: NDArray[np.uint8],
+    start_cells: NDArray[np.int64],
+    radius_cells: float = 0.0,
+    *,
+    connectivity: int = 4,
+    min_cluster_size: int = 1,
+) -> NDArray[np.bool_]:
+    """(N,) whether each robot's map ``grids`` (N, Hm, Wm) holds a frontier reachable from its cell
+    ``start_cells`` (N, 2) (ix, iy) (:func:`nearest_reachable_frontier` is not None, row by row): the
+    map-agnostic stop of seed 001 §6.2 (no reachable frontier left). Start cells are clipped to the grid."""
+    who = "any_reachable_frontier"
+    g = _check_grid(grids, who, batched=True)
+    if g.ndim != 3:
+        raise ValueError(f"{who}: grids must be (N, Hm, Wm); got {g.shape}")
+    cells = np.asarray(start_cells)
+    if cells.shape != (g.shape[0], 2) or not np.issubdtype(cells.dtype, np.integer):
+        raise ValueError(
+            f"{who}: start_cells must be integers (N, 2) = ({g.shape[0]}, 2); got {cells.dtype} {cells.shape}"
+        )
+    diagonal = _check_search(radius_cells, connectivity, min_cluster_size, g[0].size, who)
+    hi = np.array([g.shape[2] - 1, g.shape[1] - 1])
+    cells = np.ascontiguousarray(np.clip(cells, 0, hi), np.int64)
+    out = np.empty(g.shape[0], np.bool_)
+    _any_frontier(g, cells, float(radius_cells), diagonal, int(min_cluster_size), out)
+    return out
+
+
+@batch_kernel("cells", min_parallel=16)
+def _any_frontier(
+    grids: NDArray[np.uint8],
+    cells: NDArray[np.int64],
+    radius_cells: float,
+    diagonal: bool,
+    min_cluster: int,
+    out: NDArray[np.bool_],
+) -> None:
+    ny, nx = grids.shape[1], grids.shape[2]
+    for k in nb.prange(cells.shape[0]):
+        parent = np.empty(ny * nx, np.int64)
+        ignored = np.zeros((ny, nx), np.bool_)
+        g = bfs_frontier(grids[k], cells[k, 0], cells[k, 1], radius_cells, diagonal, min_cluster, ignored, parent)
+        out[k] = g >= 0

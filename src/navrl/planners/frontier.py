@@ -464,8 +464,12 @@ class RandomExplorer:
     reads = (Reads(ENV_ID, info=("pose", "vehicle"), note="pose: only its length (the number of rows)"),)
     privileged = False
 
-    def __init__(self, config: RandomExplorerConfig | dict[str, Any] | None = None) -> None:
+    def __init__(self, config: RandomExplorerConfig | dict[str, Any] | None = None, *, seed: int | None = None) -> None:
+        """``seed``, when given, replaces the config's (``RandomExplorer(seed=s)``, as the planner registry calls
+        its random policies)."""
         self.config = build(RandomExplorerConfig, config)
+        if seed is not None:
+            self.config = RandomExplorerConfig(seed=seed)
         self.reset()
 
     def reset(self, n: int = 0) -> None:
