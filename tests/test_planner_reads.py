@@ -24,6 +24,7 @@ SENSING_OF_ENV = {
     "navrl/RoughTerrain-v0": ("zero", "immediate", "local-ahead"),
     "navrl/Moose-v0": ("zero", "lidar"),
     "navrl/LidarNav-v0": ("lidar-100", "lidar-100-to-10"),
+    "navrl/IndoorExplore-v0": ("O1", "O2-filtered"),
 }
 """Sensing modes each planner is run with in the env it declares: flat and Dict observations, several widths."""
 STEPS = 12

@@ -40,6 +40,9 @@ PLANNERS: dict[str, PlannerEntry] = {
     "greedy": PlannerEntry("navrl.planners.greedy:Greedy", "zero"),
     "a-star": PlannerEntry("navrl.planners.astar:AStar", "zero"),
     "dwa": PlannerEntry("navrl.planners.dwa:DWA", "lidar-100"),  # navrl/LidarNav-v0, lidar returns only
+    # navrl/IndoorExplore-v0 (seed 001): Yamauchi's frontier exploration on the drone's own map, and random primitives
+    "frontier": PlannerEntry("navrl.planners.frontier:FrontierExplorer", "O1"),
+    "random-explorer": PlannerEntry("navrl.planners.frontier:RandomExplorer", "O1"),
 }
 
 
@@ -65,7 +68,7 @@ def make_planner(spec: str, seed: int = 0) -> tuple[Any, str]:
     entry = PLANNERS[name]
     module, _, cls_name = entry.target.partition(":")
     cls = getattr(importlib.import_module(module), cls_name)
-    if name == "random":
+    if name in ("random", "random-explorer"):
         planner = cls(seed=seed)
     elif entry.arg is not None:
         config_cls = getattr(importlib.import_module(module), f"{cls_name}Config")
