@@ -117,7 +117,7 @@ SELECTED_ON_THEIR_TEST_SET = {
     # issue 15: kept as the best periodic evaluation on rough-terrain-100, the set Table I reported;
     # their files predate the `selected_on` record. Retrained agents leave this list.
     "ppo-immediate", "ppo-local-ahead", "ppo-local-centered", "ppo-zero",
-    "rainbow-lstm-immediate", "rainbow-lstm-immediate-no-attention", "rainbow-lstm-local-ahead",
+    "rainbow-lstm-immediate-no-attention", "rainbow-lstm-local-ahead",
     "rainbow-lstm-local-ahead-no-attention", "rainbow-lstm-local-centered",
     "rainbow-lstm-local-centered-no-attention", "rainbow-lstm-zero", "rainbow-lstm-zero-no-attention",
 }  # fmt: skip
