@@ -43,7 +43,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import Any
 
 import gymnasium as gym
 import numba as nb
@@ -53,6 +53,7 @@ from numpy.typing import NDArray
 from navrl.core.composed import ComposedEnv, Sensor
 from navrl.core.config import check_choice, check_range
 from navrl.core.kernels import batch_kernel
+from navrl.worlds.floorplan import FloorPlanStack
 
 NO_LABEL = 255
 """Label of a pixel that sees nothing within range (no class has it: one-hot images leave it all-zero)."""
@@ -150,34 +151,21 @@ class SemanticClasses:
         return np.array([self.wall, self.floor, self.ceiling, self.door], np.int64)
 
 
-class PlanStack(NamedTuple):
-    """Equally shaped 2.5D plans and their grid, in the order the camera kernel takes them (``*stack``).
-
-    Numba's parallel kernels mishandle tuple arguments (:class:`navrl.worlds.terrain.HeightmapStack`),
-    so the tuple is unpacked at the call.
-    """
-
-    heights: NDArray[np.float32]
-    """(P, H, W) top height [m] of the box in each cell (0 = bare floor)."""
-    labels: NDArray[np.uint8]
-    """(P, H, W) class of each cell's box."""
-    x0: float
-    """World x of the left edge of column 0 [m]."""
-    y0: float
-    """World y of the lower edge of row 0 [m]."""
-    cell_m: float
-    """Render cell size [m]."""
-    ceiling_m: float
-    """Ceiling height [m]."""
+PlanStack = FloorPlanStack
+"""Equally shaped 2.5D plans and their grid in the order the camera kernel takes them (``*stack``): the
+world layer's :class:`~navrl.worlds.floorplan.FloorPlanStack` (numba's parallel kernels mishandle tuple
+arguments, so the tuple is unpacked at the call)."""
 
 
-def plan_stack(stack: Any) -> PlanStack:
+def plan_stack(stack: Any) -> FloorPlanStack:
     """The :class:`PlanStack` of a world's ``stack`` (attributes ``heights``, ``labels``, ``origin_m``,
     ``cell_m``, ``ceiling_m``, as the floor plans name them); a :class:`PlanStack` is returned as it is."""
-    if isinstance(stack, PlanStack):
+    if isinstance(stack, FloorPlanStack):
         return stack
     x0, y0 = stack.origin_m
-    return PlanStack(stack.heights, stack.labels, float(x0), float(y0), float(stack.cell_m), float(stack.ceiling_m))
+    return FloorPlanStack(
+        stack.heights, stack.labels, float(x0), float(y0), float(stack.cell_m), float(stack.ceiling_m)
+    )
 
 
 @batch_kernel("rows", min_parallel=8)

@@ -148,8 +148,8 @@ class FloorPlan:
 
 
 class FloorPlanStack(NamedTuple):
-    """Equally shaped plans and their grid, in the order the floor-plan kernels take them (the order of
-    :class:`navrl.sensors.camera.PlanStack` too).
+    """Equally shaped plans and their grid, in the order the floor-plan kernels and the camera kernel take
+    them (:data:`navrl.sensors.camera.PlanStack` is this class).
 
     Kernels are called with ``kernel(*stack, world, ...)`` (numba's parallel kernels cannot take tuples
     of arrays; see :class:`navrl.worlds.terrain.HeightmapStack`).
