@@ -14,7 +14,7 @@ import pytest
 from navrl.core.composed import ComposedEnv, Map, Recipe, Robot, Spawner, WorldSource
 from navrl.core.terms import RewardTerm, TerminationTerm
 from navrl.mapping import OccupancyGrid2D, OccupancyGrid2DConfig
-from navrl.mapping.occupancy2d import HOVERED, OBSTACLE, TRAVERSABLE, UNKNOWN
+from navrl.mapping.occupancy2d import HOVERED, OBSTACLE, SURFACE_DEPTH_M, TRAVERSABLE, UNKNOWN
 from navrl.sensors.camera import CameraConfig, DepthCamera, PlanStack, SemanticView
 from navrl.sensors.map_view import MapCropSensor
 from test_camera import CELL, CLASSES, floorplan_classes, floorplan_env, free_poses, make_env, random_plan
@@ -61,7 +61,8 @@ def reference_update(
             if d >= c.max_range_m:
                 continue
             left, up = (c.width / 2 - j - 0.5) / f, (c.height / 2 - i - 0.5) / f
-            p = (x + d * (math.cos(yaw) - math.sin(yaw) * left), y + d * (math.sin(yaw) + math.cos(yaw) * left))
+            db = d + SURFACE_DEPTH_M  # binned just inside the surface
+            p = (x + db * (math.cos(yaw) - math.sin(yaw) * left), y + db * (math.sin(yaw) + math.cos(yaw) * left))
             pz = z + d * up
             if pz - z <= tol:
                 mark(math.floor(p[0] / cell), math.floor(p[1] / cell), OBSTACLE if pz - z >= -tol else TRAVERSABLE)
@@ -390,3 +391,29 @@ def test_bad_fit_to_the_world_names_the_field() -> None:
             [plan], np.array([[10.0, 10.0, 0.0]]), OccupancyGrid2DConfig(), CameraConfig(), lambda i: np.ones((60, 50))
         )
     assert isinstance(make_env([plan], np.zeros((1, 3))).worlds.stack, PlanStack)
+
+
+def test_no_phantom_obstacles_in_the_named_scenes() -> None:
+    """Turning on the spot at random starts of every named scene never marks a cell that is all free space obstacle.
+
+    Scene faces lie on map cell boundaries (doorway jambs, walls on the 0.4 m grid): without
+    :data:`SURFACE_DEPTH_M` rounding put about half the points of such a face into the free cell in
+    front of it, which sealed scene A's rooms in the frontier baseline's map.
+    """
+    from navrl.envs.indoor_explore import IndoorExploreEnv
+    from navrl.worlds.floorplan import free_at_height
+
+    scenes = ("A", "B", "C", "D")
+    env = IndoorExploreEnv(16, world={"scenes": scenes, "procedural_worlds": 0})
+    env.reset(seed=3, options={"world": np.arange(16) % 4})
+    turn = 4  # A1: turn left, 0.25 rad a step
+    for _ in range(26):
+        env.step(np.full(16, turn))
+    grid = env.maps["map"]
+    f = round(grid.config.cell_m / env.worlds.plan(env, 0).cell_m)
+    for i in range(16):
+        free = free_at_height(env.worlds.plan(env, i), 1.8)
+        ny, nx = grid.shape
+        all_free = free[: ny * f, : nx * f].reshape(ny, f, nx, f).all(axis=(1, 3))
+        assert (grid.grid[i] == OBSTACLE).any()
+        assert not ((grid.grid[i] == OBSTACLE) & all_free).any(), f"row {i} (scene {scenes[i % 4]})"

@@ -7,9 +7,15 @@ height (the camera's z) mark their map cell **obstacle**, for good (obstacles ar
 the seed's conservative merge); points below that band (the floor, low furniture) mark their
 cell **traversable**; points above it (the ceiling) say nothing about flight height. Then one 2D
 ray per image column, from the drone along that column's direction, marks the cells it crosses
-**hovered traversable** up to the first obstacle cell of the map or the camera's range (horizontal): the space
-the drone flies through but cannot see below itself (the seed's ray tracing; the drone's own
-cell is marked and never stops a ray, since at 0.4 m it often holds the wall beside it).
+**hovered traversable** up to the first obstacle cell of the map or the camera's range
+(horizontal): the space the drone flies through but cannot see below itself (the seed's ray
+tracing; the drone's own cell is marked and never stops a ray, since at 0.4 m it often holds the
+wall beside it).
+
+Each point is binned 1 mm beyond its depth along its ray (:data:`SURFACE_DEPTH_M`), inside the
+surface it hit: plan faces lie on map cell boundaries (doorway jambs, walls on the 0.4 m grid),
+and rounding would put about half the points of such a face into the free cell in front of it (a
+doorway's cells marked obstacle, for good, seal its room in the map).
 
 Values: 0 unknown, 1 traversable (seen), 2 obstacle, 3 hovered traversable; a cell only moves up
 the order 0 < 3 < 1 < 2. The seed tells hovered from seen only in its pictures; the observation
@@ -52,6 +58,8 @@ UNKNOWN, TRAVERSABLE, OBSTACLE, HOVERED = 0, 1, 2, 3
 """Cell values of the grid (HOVERED: traversable, reached by ray tracing only)."""
 CROP_CHANNELS = ("unknown", "traversable", "obstacle", "drone")
 """Channels of the one-hot crop."""
+SURFACE_DEPTH_M = 1e-3
+"""A point is binned this far beyond its depth along its ray, inside the surface it hit [m] (module docstring)."""
 
 
 @dataclass(frozen=True)
@@ -109,8 +117,9 @@ def _integrate_one(
             dz = row_tan[r] * d
             if dz > tol:
                 continue  # above the band: the ceiling says nothing about flight height
-            mx = math.floor((x + d * ex - x0) / cell)
-            my = math.floor((y + d * ey - y0) / cell)
+            db = d + SURFACE_DEPTH_M  # bin the point just behind the surface it hit (module docstring)
+            mx = math.floor((x + db * ex - x0) / cell)
+            my = math.floor((y + db * ey - y0) / cell)
             if 0 <= mx < nx and 0 <= my < ny:
                 # raise the cell in the order 0 < 3 < 1 < 2, written out: a helper (inlined or not) and
                 # counters kept in an array made this loop 2.5-5x slower
