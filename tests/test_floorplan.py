@@ -279,7 +279,10 @@ def test_stack_pads_plans_with_walls():
 @pytest.mark.parametrize(
     ("changes", "message"),
     [
-        ({"family": "maze"}, r"FloorPlanConfig.family must be one of 'corridor-rooms', 'hall-rooms'; got 'maze'"),
+        (
+            {"family": "maze"},
+            r"FloorPlanConfig.family must be one of 'corridor-rooms', 'hall-rooms', 'mixed'; got 'maze'",
+        ),
         ({"rooms": (0, 3)}, r"FloorPlanConfig.rooms must be a pair of integers"),
         ({"rooms": (3, 2)}, r"FloorPlanConfig.rooms must be a pair of integers"),
         ({"room_size_m": (1.0, 3.0)}, r"FloorPlanConfig.room_size_m must be a pair"),
@@ -312,6 +315,18 @@ def test_generated_plans_fit_their_size_and_hold_the_rooms_asked_for():
             assert 3 <= p.room_kinds.count("room") <= 4, (p.name, p.room_kinds)
     with pytest.raises(ValueError, match=r"world_id must be an integer >= 0; got -1"):
         generate_floorplan(FloorPlanConfig(), -1)
+
+
+def test_the_mixed_family_alternates_the_two_by_world_id():
+    mixed = FloorPlanConfig(family="mixed", seed=5)
+    for k in range(6):
+        own = generate_floorplan(FloorPlanConfig(family=FAMILIES[k % 2], seed=5), k)
+        plan = generate_floorplan(mixed, k)
+        assert plan.name == own.name and plan.name.startswith(FAMILIES[k % 2])
+        np.testing.assert_array_equal(plan.heights, own.heights)
+        np.testing.assert_array_equal(plan.labels, own.labels)
+    with pytest.raises(ValueError, match="family"):
+        FloorPlanConfig(family="maze")
 
 
 # ----------------------------------------------------------------------------- FloorPlanWorlds

@@ -25,7 +25,8 @@ Shipped sets (:data:`DEFINITIONS`):
 - ``indoor-explore-268``: seed 001's 268 start poses (§5.2.2) of ``navrl/IndoorExplore-v0``, 67 in
   each of the scenes A, B, C, D (world ids 0-3: the set pins ``world.scenes``); A and D are the
   training scenes, B and C unseen. Exploration cases have no goal (``goal`` absent).
-- ``indoor-explore-procedural-100``: 100 unseen generated plans (their own world seed) x 1 start.
+- ``indoor-explore-procedural-100``: 100 unseen generated plans of both families (their own world
+  seed) x 1 start.
 
 Three kinds of case sets are never mixed up (DESIGN.md, "Evaluation protocol"): training worlds
 (the pool, ``pool.seed = 0``), **validation** sets (``purpose="validation"``: periodic evaluation
@@ -168,7 +169,7 @@ MOOSE_TERRAIN: dict[str, Any] = {
 """Seed 003's terrain (200 m x 200 m, 1 m cells, one Perlin octave), pinned in its test sets."""
 
 INDOOR_PROCEDURAL: dict[str, Any] = {
-    "family": "corridor-rooms",
+    "family": "mixed",
     "rooms": [2, 5],
     "room_size_m": [2.8, 6.0],
     "hall_size_m": [8.0, 14.0],
@@ -264,7 +265,8 @@ DEFINITIONS: dict[str, TestSetDefinition] = {
         worlds=100,
         cases_per_world=1,
         seed=3_000_001,
-        description="100 unseen generated office plans (corridor-rooms, world seed 3000001) x 1 start; no goals",
+        description="100 unseen generated office plans (family mixed: corridor-rooms on even ids, hall-rooms on odd "
+        "ones; world seed 3000001) x 1 start; no goals",
         sensing="O1",
         world_seed_key=("world", "procedural", "seed"),
         pool_size_key=("world", "pool_size"),

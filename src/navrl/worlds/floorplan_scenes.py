@@ -37,8 +37,8 @@ Generator: :func:`generate_floorplan` ``(config, world_id)`` draws only from
 straight corridor with rooms on both sides or (four rooms or more, half the time) an L of two
 corridors with four strips of rooms; ``hall-rooms`` (like B and D): a hall with rooms along one to
 four sides and, half the time, columns. Rooms open onto their corridor or hall; neighbours get a
-door between them 30 % of the time. A layout larger than ``max_size_m`` is redrawn (20 tries, then
-the config's smallest layout).
+door between them 30 % of the time; ``mixed`` alternates the two by world id. A layout larger
+than ``max_size_m`` is redrawn (20 tries, then the config's smallest layout).
 
 (A little over ~500 lines: layouts, furniture and the scene table are one recipe for making plans and
 share their private helpers; the world model and its ground truth live in :mod:`navrl.worlds.floorplan`.)
@@ -49,7 +49,7 @@ from __future__ import annotations
 import bisect
 import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -70,6 +70,8 @@ _DOOR_SIDE = 6  # ... nor within 0.3 m beside it
 _GAP = 2  # cells between furniture pieces (0.1 m)
 _LAYOUT_TRIES = 20
 FAMILIES = ("corridor-rooms", "hall-rooms")
+MIXED = "mixed"
+"""The family that alternates the two: plan k is ``FAMILIES[k % 2]``'s."""
 
 # kind, label, top (lo, hi) [m], long side (lo, hi) [m], short side (lo, hi) [m], weight
 _LOW = (
@@ -106,7 +108,7 @@ class FloorPlanConfig:
 
     family: str = "corridor-rooms"
     """"corridor-rooms" (a corridor or an L of two, rooms along them, like scenes A and C) or "hall-rooms"
-    (a hall with rooms along its sides, like B and D)."""
+    (a hall with rooms along its sides, like B and D), or "mixed": even world ids the first, odd ids the second."""
     rooms: tuple[int, int] = (2, 5)
     """(min, max) rooms per plan, not counting corridors and the hall; in [1, 12]."""
     room_size_m: tuple[float, float] = (2.8, 6.0)
@@ -128,7 +130,7 @@ class FloorPlanConfig:
 
     def __post_init__(self) -> None:
         name = type(self).__name__
-        check_choice(f"{name}.family", self.family, FAMILIES)
+        check_choice(f"{name}.family", self.family, (*FAMILIES, MIXED))
         r = self.rooms
         if not (
             isinstance(r, tuple | list) and len(r) == 2 and all(type(v) is int for v in r) and 1 <= r[0] <= r[1] <= 12
@@ -509,6 +511,8 @@ def generate_floorplan(config: FloorPlanConfig, world_id: int) -> FloorPlan:
     """Plan ``world_id`` of ``config``, drawn from ``default_rng([config.seed, world_id])`` only."""
     if not isinstance(world_id, int | np.integer) or isinstance(world_id, bool) or world_id < 0:
         raise ValueError(f"world_id must be an integer >= 0; got {world_id!r}")
+    if config.family == MIXED:
+        config = replace(config, family=FAMILIES[int(world_id) % 2])
     rng = np.random.default_rng([config.seed, int(world_id)])
     draw = _Draw(rng)
     for _ in range(_LAYOUT_TRIES):
