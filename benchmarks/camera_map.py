@@ -9,6 +9,8 @@ stand-in built here, so the figures do not depend on the floor-plan generator). 
 free poses, 1.8 m up; every timed call renders / updates / crops all N robots, and robots move
 between calls (0.2 m and 0.3 rad at random), so the map keeps growing as it does in an episode.
 Issue 16's goals at N = 1,024: camera >= 40 k images/s, map update >= 50 k robot-updates/s.
+``camera_every_cell`` is the reference for the camera: the same kernel without the world's
+``open_floor`` (no strides over bare floor), timed in the same run; ``stride_speedup`` their ratio.
 
 Timings: the median of ``trials`` windows per kernel, all kernels in one run (the machine is
 shared: compare ratios more than figures), per wall second (``*_per_s``) and per CPU second of
@@ -36,6 +38,7 @@ from navrl.core.io import atomic_write_json
 from navrl.core.parts import RobotState
 from navrl.mapping import OccupancyGrid2D, OccupancyGrid2DConfig
 from navrl.sensors.camera import CameraConfig, DepthCamera, PlanStack, SemanticClasses, SemanticView
+from navrl.worlds.floorplan import open_floor_distance
 
 CELL, CEILING, SIZE = 0.05, 3.0, 20.0
 CLASSES = SemanticClasses(num_classes=41, wall=1, floor=2, ceiling=22, door=8)
@@ -111,8 +114,16 @@ def main() -> None:
     state = RobotState.zeros(n)
     state.pose[:] = free_poses(rng, h, n)
     state.z[:] = 1.8
-    worlds = SimpleNamespace(stack=PlanStack(h[None], lab[None], 0.0, 0.0, CELL, CEILING), bounds_m=(0, 0, SIZE, SIZE))
+    stack = PlanStack(h[None], lab[None], 0.0, 0.0, CELL, CEILING)
+    worlds = SimpleNamespace(stack=stack, bounds_m=(0, 0, SIZE, SIZE), open_floor=open_floor_distance(h)[None])
+    every_cell = SimpleNamespace(stack=stack, bounds_m=worlds.bounds_m)  # no open_floor: the camera visits every cell
     env: Any = SimpleNamespace(num_envs=n, state=state, world=np.zeros(n, np.int64), worlds=worlds)
+
+    def visit_every_cell(camera: DepthCamera) -> None:
+        env.worlds = every_cell
+        camera.update(env)
+        env.worlds = worlds
+
     results = []
     for hfov in (CameraConfig().hfov_deg, 90.0):
         camera = DepthCamera(CameraConfig(hfov_deg=hfov), CLASSES)
@@ -138,6 +149,7 @@ def main() -> None:
 
         kernels = {
             "camera_images_per_s": lambda camera=camera: camera.update(env),
+            "camera_every_cell_images_per_s": lambda camera=camera: visit_every_cell(camera),
             "map_updates_per_s": lambda grid=grid: grid.update(env),
             "crops_per_s": lambda grid=grid: grid.crop(env, None),
             "semantics_filtered_per_s": lambda v=filtered: v.read(env, None),
@@ -148,6 +160,7 @@ def main() -> None:
             state.pose[:] = start
             wall, cpu = rate(fn, move, n, args.seconds, args.trials)
             row[name], row[name.replace("_per_s", "_per_cpu_s")] = round(wall), round(cpu)
+        row["stride_speedup"] = round(row["camera_images_per_s"] / row["camera_every_cell_images_per_s"], 2)
         row["valid_pixel_fraction"] = round(float(camera.valid.mean()), 3)
         row["mean_known_m2"] = round(float(grid.known(env).mean()), 1)
         results.append(row)

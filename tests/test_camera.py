@@ -205,6 +205,36 @@ def test_renders_the_floor_plan_worlds() -> None:
         assert ok.mean() >= 0.999 and (cam.labels[k] == label)[ok].all()
 
 
+def test_strides_over_open_floor_change_no_pixel() -> None:
+    """Rendering with ``FloorPlanWorlds.open_floor`` (strides over bare floor) gives the images that visiting
+    every cell gives, bit for bit, at 256 free poses in the named scenes and generated plans of both families."""
+    from navrl.worlds.floorplan_scenes import FloorPlanConfig
+    from navrl.worlds.sources import FloorPlanWorlds
+
+    n = 256
+    worlds = FloorPlanWorlds(("A", "B", "C", "D"), FloorPlanConfig(family="mixed"), 12, pool_size=12)
+    env = SimpleNamespace(num_envs=n, state=RobotState.zeros(n), world=np.zeros(n, np.int64), worlds=worlds)
+    worlds.bind(env)  # type: ignore[arg-type]
+    rng = np.random.default_rng(7)
+    for i in range(n):
+        env.world[i] = worlds._slot_for(i % 16, set())
+        while True:
+            x, y = rng.uniform(0, worlds.bounds_m[2]), rng.uniform(0, worlds.bounds_m[3])
+            if worlds.free(env.world[i : i + 1], np.array([x]), np.array([y]))[0]:
+                break
+        env.state.pose[i] = x, y, rng.uniform(-math.pi, math.pi)
+    env.state.z[:] = 1.8
+    assert (worlds.open_floor[env.world] >= 4).mean() > 0.1  # there is open floor to stride over (padding is wall)
+    cam = DepthCamera(CameraConfig(), floorplan_classes())
+    cam.bind(env)  # type: ignore[arg-type]
+    cam.update(env)  # type: ignore[arg-type]
+    strided = cam.depth.copy(), cam.labels.copy()
+    env.worlds = SimpleNamespace(stack=worlds.stack)  # a world source without open_floor: every cell is visited
+    cam.update(env)  # type: ignore[arg-type]
+    np.testing.assert_array_equal(cam.depth, strided[0])
+    np.testing.assert_array_equal(cam.labels, strided[1])
+
+
 def test_wall_at_distance_reads_that_depth_on_every_pixel() -> None:
     for hfov, distances in ((ISAAC_HFOV_DEG, (0.5, 1.23, 2.5, 3.7)), (90.0, (0.4, 1.0, 1.45))):
         c = CameraConfig(hfov_deg=hfov)

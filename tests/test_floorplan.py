@@ -20,12 +20,14 @@ from navrl.worlds.floorplan import (
     FILTERED_CLASSES,
     FLOOR,
     HEIGHT_GAP_M,
+    OPEN_CAP,
     SEMANTIC_CLASSES,
     WALL,
     FloorPlan,
     class_index,
     clearance_ok,
     free_at_height,
+    open_floor_distance,
     reachable_cells,
     stack_plans,
 )
@@ -462,3 +464,23 @@ def test_plot_writes_a_png(tmp_path):
     fig = plot_floorplan(p, reachable=reachable_cells(p), path=tmp_path / "c.png")
     assert (tmp_path / "c.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert fig.axes[0].get_title() == "C"
+
+
+def test_open_floor_distance_is_the_chebyshev_distance_to_anything_but_floor():
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        heights = np.where(rng.random((17, 23)) < 0.05, rng.uniform(0.1, 3.0, (17, 23)), 0.0).astype(np.float32)
+        got = open_floor_distance(heights)
+        ny, nx = heights.shape
+        ys, xs = np.nonzero(heights)
+        for iy in range(ny):
+            for ix in range(nx):
+                expect = 0
+                if heights[iy, ix] == 0:
+                    expect = min(iy + 1, ix + 1, ny - iy, nx - ix)  # outside the grid is not floor
+                    if len(ys):
+                        expect = min(expect, int(np.maximum(abs(ys - iy), abs(xs - ix)).min()))
+                assert got[iy, ix] == expect
+    assert open_floor_distance(np.zeros((600, 600), np.float32)).max() == OPEN_CAP
+    with pytest.raises(ValueError, match="2D height grid"):
+        open_floor_distance(np.zeros(3))

@@ -27,7 +27,10 @@ where z(r) = ceiling. The rows a cell resolves are always a run from the bottom 
 unresolved rows (the box and floor tests hold for all slopes below a threshold) and a run from
 the top (the ceiling test holds for all slopes above one), so the unresolved rows stay one
 contiguous interval and each cell costs O(1) plus the rows it resolves; a bare-floor cell before
-the next floor or ceiling crossing of those rows costs one comparison. One numba kernel
+the next floor or ceiling crossing of those rows costs one comparison. Open floor is strided over:
+with the world's :func:`~navrl.worlds.floorplan.open_floor_distance` D of a bare-floor cell (every
+cell within D - 1 of it is floor too, ``FloorPlanWorlds.open_floor``), the traversal jumps D - 2
+cells, or to that next crossing if it comes first, and restarts there. One numba kernel
 renders every robot (``prange`` over robots): hand-written because no ray-casting library
 renders a batch of 2.5D grids on a CPU, and a per-pixel numpy march is ~100x slower.
 
@@ -168,6 +171,10 @@ def plan_stack(stack: Any) -> FloorPlanStack:
     )
 
 
+_NO_STRIDES = np.zeros((0, 0, 0), np.uint8)
+"""``open_floor`` for world sources without one: every cell is visited."""
+
+
 @batch_kernel("rows", min_parallel=8)
 def render_columns(
     heights: NDArray[np.float32],
@@ -176,6 +183,7 @@ def render_columns(
     y0: float,
     cell: float,
     ceiling: float,
+    open_floor: NDArray[np.uint8],
     world: NDArray[np.int64],
     pose: NDArray[np.float64],
     z: NDArray[np.float64],
@@ -194,8 +202,11 @@ def render_columns(
 
     Robot i stands at ``pose[i]`` = (x, y, yaw), height ``z[i]``, on plan ``world[i]``. Labels are resolved
     to ``cast_range`` (>= ``max_range``) along the optical axis, depths truncated at ``max_range``.
+    ``open_floor`` is (P, H, W) :func:`~navrl.worlds.floorplan.open_floor_distance` of the plans, or empty
+    (0, 0, 0): then every cell is visited.
     """
     ny, nx = heights.shape[1], heights.shape[2]
+    strides = open_floor.shape[0] > 0
     n_rows = row_tan.shape[0]
     for k in nb.prange(rows.shape[0]):
         i = rows[k]
@@ -257,6 +268,18 @@ def render_columns(
                     t_floor = -cz / m_hi / cell if m_hi < 0.0 else math.inf
                     t_ceil = (ceiling - cz) / m_lo / cell if m_lo > 0.0 else math.inf
                     t_event = min(t_floor, t_ceil)
+                elif strides and inside and open_floor[w, iy, ix] >= 4:
+                    # bare floor within D - 1 cells (open_floor D): no row resolves before the next floor or
+                    # ceiling event, so stride D - 2 cells (one spare for rounding) and restart the traversal
+                    t_next = min(t_in + (open_floor[w, iy, ix] - 2.0), t_event, reach)
+                    if t_next > t_out:
+                        t_in = t_next
+                        ix, iy = math.floor(px + t_in * dx), math.floor(py + t_in * dy)
+                        if dx != 0.0:
+                            t_max_x = (ix + (1 if dx > 0.0 else 0) - px) / dx
+                        if dy != 0.0:
+                            t_max_y = (iy + (1 if dy > 0.0 else 0) - py) / dy
+                        continue
                 if t_out >= reach:
                     break
                 t_in = t_out
@@ -341,9 +364,10 @@ class DepthCamera(Sensor):
         pose = np.ascontiguousarray(st.pose, np.float64)
         z = np.ascontiguousarray(st.z, np.float64)
         stack = plan_stack(env.worlds.stack)  # type: ignore[attr-defined]
+        open_floor = getattr(env.worlds, "open_floor", _NO_STRIDES)
         camera = self._col_tan, self._row_tan, c.max_range_m, self._cast_range
         labels = cl.floor, cl.ceiling, cl.wall
-        render_columns(*stack, env.world, pose, z, rows, *camera, *labels, self.depth, self.labels)
+        render_columns(*stack, open_floor, env.world, pose, z, rows, *camera, *labels, self.depth, self.labels)
         self.pose[rows, :3] = pose[rows]
         self.pose[rows, 3] = z[rows]
 

@@ -204,6 +204,45 @@ def free_at_height(plan: FloorPlan, z: float) -> NDArray[np.bool_]:
     return plan.heights < z
 
 
+# ----------------------------------------------------------------------------- open floor
+OPEN_CAP = 255
+"""Largest value :func:`open_floor_distance` stores (uint8)."""
+
+
+@nb.njit(cache=True)
+def _open_floor(heights: NDArray[np.float32], out: NDArray[np.uint8]) -> None:
+    """The two-pass chamfer transform with unit weights on 8 neighbours, which is exact for Chebyshev distance,
+    on a grid with a border of zeros (outside is not floor)."""
+    ny, nx = heights.shape
+    d = np.zeros((ny + 2, nx + 2), np.int32)
+    for iy in range(1, ny + 1):  # forward: the neighbours above and to the left
+        for ix in range(1, nx + 1):
+            if heights[iy - 1, ix - 1] == 0.0:
+                d[iy, ix] = 1 + min(min(d[iy - 1, ix - 1], d[iy - 1, ix]), min(d[iy - 1, ix + 1], d[iy, ix - 1]))
+    for iy in range(ny, 0, -1):  # backward: below and to the right
+        for ix in range(nx, 0, -1):
+            v = d[iy, ix]
+            if v > 0:
+                v = min(v, 1 + min(min(d[iy + 1, ix + 1], d[iy + 1, ix]), min(d[iy + 1, ix - 1], d[iy, ix + 1])))
+                d[iy, ix] = v
+            out[iy - 1, ix - 1] = min(v, OPEN_CAP)
+
+
+def open_floor_distance(heights: NDArray[np.floating]) -> NDArray[np.uint8]:
+    """(H, W) Chebyshev distance [cells] from each cell to the nearest cell that is not bare floor (height != 0;
+    outside the grid counts as not floor), capped at :data:`OPEN_CAP`; 0 on non-floor cells.
+
+    A cell of value D > 0 has bare floor in every cell within D - 1 of it (rows and columns): the
+    depth camera's column cast strides over such runs (:func:`navrl.sensors.camera.render_columns`).
+    """
+    h = np.ascontiguousarray(heights, np.float32)
+    if h.ndim != 2:
+        raise ValueError(f"open_floor_distance needs a 2D height grid; got shape {h.shape}")
+    out = np.zeros(h.shape, np.uint8)
+    _open_floor(h, out)
+    return out
+
+
 # ----------------------------------------------------------------------------- collision
 @batch_kernel("x", min_parallel=256)
 def disc_free(

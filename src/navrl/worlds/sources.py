@@ -18,7 +18,15 @@ from numpy.typing import NDArray
 
 from navrl.core.composed import ComposedEnv, WorldSource
 from navrl.core.config import check_range
-from navrl.worlds.floorplan import WALL, FloorPlan, FloorPlanStack, disc_free, map_factor, reachable_cells
+from navrl.worlds.floorplan import (
+    WALL,
+    FloorPlan,
+    FloorPlanStack,
+    disc_free,
+    map_factor,
+    open_floor_distance,
+    reachable_cells,
+)
 from navrl.worlds.floorplan_scenes import CEILING_M, CELL_M, FloorPlanConfig, generate_floorplan, scene
 from navrl.worlds.generators import TerrainConfig
 from navrl.worlds.occupancy import OccupancyStack, OccupancyWorldConfig, disc_clearance, obstacle_cells, rasterize
@@ -204,6 +212,7 @@ class FloorPlanWorlds(WorldSource):
         slots = max(len(plans), 1)
         self._heights = np.full((slots, ny, nx), CEILING_M, np.float32)
         self._labels = np.full((slots, ny, nx), WALL, np.uint8)
+        self._open = np.zeros((slots, ny, nx), np.uint8)
         self._ids = np.full(slots, -1, np.int64)
         self._layouts: list[tuple[Any, ...] | None] = [None] * slots
         """Name, rooms, room kinds, doors and door rooms of every slot's plan (its cells live in the stack)."""
@@ -224,6 +233,7 @@ class FloorPlanWorlds(WorldSource):
         self._labels[slot] = WALL
         self._heights[slot, :ny, :nx] = plan.heights
         self._labels[slot, :ny, :nx] = plan.labels
+        self._open[slot] = open_floor_distance(self._heights[slot])
         self._ids[slot] = world_id
         self._layouts[slot] = (plan.name, plan.rooms, plan.room_kinds, plan.doors, plan.door_rooms)
         self._reach[slot] = None
@@ -263,6 +273,7 @@ class FloorPlanWorlds(WorldSource):
         ny, nx = self.shape
         self._heights = np.concatenate([self._heights, np.full((extra, ny, nx), CEILING_M, np.float32)])
         self._labels = np.concatenate([self._labels, np.full((extra, ny, nx), WALL, np.uint8)])
+        self._open = np.concatenate([self._open, np.zeros((extra, ny, nx), np.uint8)])
         self._ids = np.concatenate([self._ids, np.full(extra, -1, np.int64)])
         self._layouts += [None] * extra
         self._reach += [None] * extra
@@ -288,6 +299,12 @@ class FloorPlanWorlds(WorldSource):
 
         The arrays are replaced when the cache grows: read this property at each use."""
         return FloorPlanStack(self._heights, self._labels, 0.0, 0.0, CELL_M, CEILING_M)
+
+    @property
+    def open_floor(self) -> NDArray[np.uint8]:
+        """(P, H, W) :func:`~navrl.worlds.floorplan.open_floor_distance` of every stored plan, slot by slot like
+        :attr:`stack` (the depth camera strides over open floor with it); replaced when the cache grows."""
+        return self._open
 
     def free(self, world: NDArray[np.int64], x: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Whether drones at (x, y) on slots ``world`` are clear at flight height (one slot per point)."""
