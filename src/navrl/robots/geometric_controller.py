@@ -193,13 +193,15 @@ def _control(
     fz = -kp[2] * (p[i, 2] - ref[2]) - kv[2] * (v[i, 2] - ref[5]) - ki[2] * eiz + mass * (g + ref[8])
     f = fx * R[i, 0, 2] + fy * R[i, 1, 2] + fz * R[i, 2, 2]
     n = math.sqrt(fx * fx + fy * fy + fz * fz)
-    zx, zy, zz = (fx / n, fy / n, fz / n) if n > 1e-9 else (0.0, 0.0, 1.0)
+    inv = 1.0 / n if n > 1e-9 else 0.0
+    zx, zy, zz = (fx * inv, fy * inv, fz * inv) if n > 1e-9 else (0.0, 0.0, 1.0)
     jx, jy, jz, yaw_d, yaw_rate = ref[9], ref[10], ref[11], ref[12], ref[13]
     yx, yy, yz = _cross(zx, zy, zz, math.cos(yaw_d), math.sin(yaw_d), 0.0)
     n = math.sqrt(yx * yx + yy * yy + yz * yz)
     if n < 1e-9:  # thrust horizontal along the heading: any y_d orthogonal to z_d
         yx, yy, yz, n = -zy, zx, 0.0, math.hypot(zx, zy)
-    yx, yy, yz = yx / n, yy / n, yz / n
+    inv = 1.0 / n
+    yx, yy, yz = yx * inv, yy * inv, yz * inv
     xx, xy, xz = _cross(yx, yy, yz, zx, zy, zz)
     # e_R = 1/2 vee(M - M^T), M = R_d^T R
     m01 = xx * R[i, 0, 1] + xy * R[i, 1, 1] + xz * R[i, 2, 1]
@@ -251,6 +253,12 @@ def control_wrench(
             R_d[i, k // 3, k % 3] = rd[k]
 
 
+@nb.njit(cache=True, inline="always")
+def _wrap(a: float) -> float:
+    """wrap_angle_scalar, skipping its float modulo for the angles already in [-pi, pi) (nearly all)."""
+    return a if -math.pi <= a < math.pi else wrap_angle_scalar(a)
+
+
 @batch_kernel("p", min_parallel=64)
 def fly(
     p: NDArray[np.float64],
@@ -280,8 +288,8 @@ def fly(
         az = min(max(actions[i, 2], -1.0), 1.0)
         f = mx = my = mz = 0.0
         for _ in range(decimation):
-            yaw = math.atan2(R[i, 1, 0], R[i, 0, 0])
-            cs, sn = math.cos(yaw), math.sin(yaw)
+            hx = math.hypot(R[i, 0, 0], R[i, 1, 0])  # cos, sin of the measured yaw without atan2
+            cs, sn = (R[i, 0, 0] / hx, R[i, 1, 0] / hx) if hx > 1e-12 else (1.0, 0.0)
             cx, cy, cr = c.v_max * (cs * ax - sn * ay), c.v_max * (sn * ax + cs * ay), c.r_max * az
             if tau > 0.0:
                 vx, vy, r = v_d[i, 0], v_d[i, 1], yaw_rate_d[i]
@@ -296,19 +304,22 @@ def fly(
             f, mx, my, mz, _, _, _ = _control(p, v, R, omega, i, ref, rd, e_i[i, 0], e_i[i, 1], e_i[i, 2], c, mass, g)
             f, mx, my, mz = applied_wrench(f, mx, my, mz, model)
             substep(p, v, R, omega, i, f, mx, my, mz, model)
-            for k, e in ((0, epx), (1, epy), (2, epz)):
-                if abs(e) < c.i_band:
-                    e_i[i, k] = min(max(e_i[i, k] + dt * e, -c.i_max), c.i_max)
+            if abs(epx) < c.i_band:
+                e_i[i, 0] = min(max(e_i[i, 0] + dt * epx, -c.i_max), c.i_max)
+            if abs(epy) < c.i_band:
+                e_i[i, 1] = min(max(e_i[i, 1] + dt * epy, -c.i_max), c.i_max)
+            if abs(epz) < c.i_band:
+                e_i[i, 2] = min(max(e_i[i, 2] + dt * epz, -c.i_max), c.i_max)
             if tau > 0.0:  # exact over the substep for a held command
                 p_d[i, 0] += cx * dt + (vx - cx) * grow
                 p_d[i, 1] += cy * dt + (vy - cy) * grow
-                yaw_d[i] = wrap_angle_scalar(yaw_d[i] + cr * dt + (r - cr) * grow)
+                yaw_d[i] = _wrap(yaw_d[i] + cr * dt + (r - cr) * grow)
                 v_d[i, 0], v_d[i, 1] = cx + (vx - cx) * decay, cy + (vy - cy) * decay
                 yaw_rate_d[i] = cr + (r - cr) * decay
             else:
                 p_d[i, 0] += cx * dt
                 p_d[i, 1] += cy * dt
-                yaw_d[i] = wrap_angle_scalar(yaw_d[i] + cr * dt)
+                yaw_d[i] = _wrap(yaw_d[i] + cr * dt)
                 v_d[i, 0], v_d[i, 1], yaw_rate_d[i] = cx, cy, cr
             p_d[i, 2] = c.height
         wrench[i, 0], wrench[i, 1], wrench[i, 2], wrench[i, 3] = f, mx, my, mz

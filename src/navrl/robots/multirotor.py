@@ -241,8 +241,9 @@ def _exp_coeffs(tx: float, ty: float, tz: float) -> tuple[float, float]:
     Taylor series below t = 0.05 (next term < 1e-16), so a substep's rotation costs no sin / cos."""
     t2 = tx * tx + ty * ty + tz * tz
     if t2 < 0.0025:
-        return (1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0)),
-                0.5 - t2 / 24.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0)))  # fmt: skip
+        # multiplications by the reciprocals: a division costs several times more in this hot path
+        return (1.0 - t2 * (1.0 / 6.0) * (1.0 - t2 * (1.0 / 20.0) * (1.0 - t2 * (1.0 / 42.0))),
+                0.5 - t2 * (1.0 / 24.0) * (1.0 - t2 * (1.0 / 30.0) * (1.0 - t2 * (1.0 / 56.0))))  # fmt: skip
     t = math.sqrt(t2)
     s = math.sin(0.5 * t)
     return math.sin(t) / t, 2.0 * s * s / t2
@@ -279,7 +280,8 @@ def _theta_dot(tx: float, ty: float, tz: float, wx: float, wy: float, wz: float)
     """dexp^-1 of the body rate for R = R0 exp(hat(theta)), truncated after the theta^2 term (RKMK4)."""
     cx, cy, cz = _cross(tx, ty, tz, wx, wy, wz)
     dx, dy, dz = _cross(tx, ty, tz, cx, cy, cz)
-    return wx + 0.5 * cx + dx / 12.0, wy + 0.5 * cy + dy / 12.0, wz + 0.5 * cz + dz / 12.0
+    k = 1.0 / 12.0
+    return wx + 0.5 * cx + k * dx, wy + 0.5 * cy + k * dy, wz + 0.5 * cz + k * dz
 
 
 @nb.njit(cache=True, inline="always")
