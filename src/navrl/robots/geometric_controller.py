@@ -21,8 +21,10 @@ The control law, at every physics substep (the seed runs position and attitude l
 
 as the issue corrects the seed: the transposes in ``e_R`` (the seed's text drops them), the jerk in
 ``h`` (the seed writes the acceleration; Mellinger-Kumar and Pegasus use the jerk) and the scalar
-``z_d,z`` in the third entry of ``omega_d``. ``e_p = p - p_d``, ``e_v = v - v_d``; the integral is clamped per
-axis to ``integral_limit_ms`` and grows only while that axis' error is within ``integral_band_m``.
+``z_d,z`` in the third entry of ``omega_d``. ``e_w`` compares omega with omega_d directly, as the seed and
+Pegasus do (Lee et al. first map omega_d by ``R^T R_d``; the two agree at ``R = R_d``). ``e_p = p - p_d``,
+``e_v = v - v_d``; the integral is clamped per axis to ``integral_limit_ms`` and grows only while that
+axis' error is within ``integral_band_m``.
 
 Gains (the seed gives none) default to the Pegasus simulator's non-linear controller, the seed's
 ref. [61]: K_p = 10 N/m, K_v = 8.5 N s/m, K_i = 1.5 N/(m s), K_r = 3.5 N m/rad, K_w = 0.5 N m s/rad,
