@@ -12,7 +12,12 @@ seed 001 §4.2.2). It must map the plan (seed 001 §4.2.2 "Final experiment", §
 1 rad/s: a step moves 0.375 m or turns 0.25 rad). ``drone.actions="A1"`` (K = 6): 0 forward
 (1, 0, 0), 1 backward (-1, 0, 0), 2 left (0, 1, 0), 3 right (0, -1, 0), 4 turn left (0, 0, 1),
 5 turn right (0, 0, -1); ``"A2"`` (K = 3): 0 forward, 1 turn left, 2 turn right. Each is named by
-its vector (the seed's names contradict its FLU vectors).
+its vector (the seed's names contradict its FLU vectors). ``dynamics="quadrotor"`` (seed 001 §6.2
+item 1) flies the same primitives as velocity commands of the geometric controller on the Iris rigid
+body (:mod:`navrl.robots.quadrotor_drone`; gains and reference smoothing in ``controller``), 62
+physics steps of 0.004 s per env step (0.248 s); the camera stays level (as on a gimbal), the
+collision test stays at the flight height (the controller holds it within ~1 cm), and leaving
+0.2-2.9 m height is ``off_map``.
 
 ## Observation Space
 ``Dict`` by ``observations`` (no flat state: the seed's agent sees nothing else):
@@ -104,7 +109,9 @@ from navrl.core.config import build, check_choice, check_nested, check_range, re
 from navrl.core.single import SingleEnv
 from navrl.core.terms import RewardTerm, TaskState, TerminationTerm
 from navrl.mapping.occupancy2d import OBSTACLE, UNKNOWN, OccupancyGrid2D, OccupancyGrid2DConfig
+from navrl.robots.geometric_controller import GeometricControllerConfig
 from navrl.robots.kinematic_drone import KinematicDrone, KinematicDroneConfig
+from navrl.robots.quadrotor_drone import QuadrotorDrone, QuadrotorDroneConfig, decimation_for
 from navrl.sensors.camera import CameraConfig, DepthCamera, SemanticClasses, SemanticView
 from navrl.sensors.map_view import MapCropSensor
 from navrl.tasks import exploration as expl
@@ -115,6 +122,7 @@ from navrl.worlds.floorplan_scenes import CEILING_M, CELL_M, SCENE_NAMES, FloorP
 from navrl.worlds.sources import FloorPlanWorlds
 
 OBSERVATIONS = ("O1", "O2", "S")
+DYNAMICS = ("kinematic", "quadrotor")
 SENSING = ("O1", "O2-full", "O2-filtered", "S-full", "S-filtered")
 """Observation sets by name: ``observations``, then ``-semantics`` where semantics are observed."""
 _SEED_POSES = {"world": {"spawn_poses": 64}}  # seed 001: 128 start poses, 64 in A and 64 in D
@@ -187,6 +195,14 @@ class IndoorExploreConfig:
     """'full' (41 one-hot channels) or 'filtered' (wall, floor, ceiling, door); ignored by 'O1'."""
     world: IndoorWorldConfig = field(default_factory=IndoorWorldConfig)
     drone: KinematicDroneConfig = field(default_factory=KinematicDroneConfig)
+    dynamics: str = "kinematic"
+    """'kinematic' (eq. 4.3, the seed's exploration) or 'quadrotor' (seed 001 §6.2 item 1): the primitives become
+    velocity commands of the geometric controller flying the Iris rigid body
+    (:class:`~navrl.robots.quadrotor_drone.QuadrotorDrone`), ``floor(drone.step_duration_s / 0.004)`` physics
+    substeps per env step (62: 0.248 s); ``drone`` gives the speeds, height and radius."""
+    controller: GeometricControllerConfig = field(default_factory=GeometricControllerConfig)
+    """Gains and reference smoothing of the ``quadrotor`` dynamics (its speed limits, flight height and
+    decimation are set from ``drone``)."""
     camera: CameraConfig = field(default_factory=CameraConfig)
     map: OccupancyGrid2DConfig = field(default_factory=OccupancyGrid2DConfig)
     area_reward: float = 1.0
@@ -212,6 +228,7 @@ class IndoorExploreConfig:
             check_choice(f"{name}.preset", self.preset, PRESETS)
         check_choice(f"{name}.observations", self.observations, OBSERVATIONS)
         check_choice(f"{name}.semantics", self.semantics, ("full", "filtered"))
+        check_choice(f"{name}.dynamics", self.dynamics, DYNAMICS)
         check_nested(self)
         fh = self.drone.flight_height_m
         check_range(f"{name}.drone.flight_height_m", fh, 0.0, CEILING_M, low_open=True, high_open=True)
@@ -224,6 +241,21 @@ class IndoorExploreConfig:
         check_range(f"{name}.max_time_s", self.max_time_s, 0.0, 1e6, low_open=True)
         if not isinstance(self.stop_when_no_frontier, bool):
             raise ValueError(f"{name}.stop_when_no_frontier must be a bool; got {self.stop_when_no_frontier!r}")
+
+    @property
+    def quadrotor(self) -> QuadrotorDroneConfig:
+        """The controlled quadrotor of ``dynamics="quadrotor"``: ``drone``'s actions, speeds, height, radius, step."""
+        d = self.drone
+        controller = replace(
+            self.controller, max_speed_mps=d.linear_speed_mps, max_yaw_rate_radps=d.yaw_rate_radps,
+            flight_height_m=d.flight_height_m, decimation=decimation_for(d.step_duration_s),
+        )  # fmt: skip
+        return QuadrotorDroneConfig(actions=d.actions, controller=controller, radius_m=d.radius_m)
+
+    @property
+    def step_s(self) -> float:
+        """Simulated time of one env step [s]."""
+        return self.drone.step_duration_s if self.dynamics == "kinematic" else self.quadrotor.step_duration_s
 
     @property
     def sensing(self) -> str:
@@ -317,7 +349,7 @@ def recipe(c: IndoorExploreConfig) -> Recipe:
         terminations.insert(2, TerminationTerm("no_frontier", no_frontier_left, {"monitor": monitors[0]}))
     return Recipe(
         worlds=worlds,
-        robot=KinematicDrone(d),
+        robot=KinematicDrone(d) if c.dynamics == "kinematic" else QuadrotorDrone(c.quadrotor),
         sensors=[camera, *semantics, MapCropSensor("map")],
         rewards=[
             RewardTerm("area", expl.newly_known, c.area_reward, {"cell_area_m2": c.map.cell_m**2}),
@@ -351,7 +383,7 @@ class IndoorExploreEnv(ComposedEnv):
         cfg = indoor_config(preset, sensing, config, **fields)
         limit: Any = max_episode_steps
         if isinstance(limit, int | np.integer) and limit >= 1:  # else the core's check names it
-            limit = min(int(limit), max(1, round(cfg.max_time_s / cfg.drone.step_duration_s)))
+            limit = min(int(limit), max(1, round(cfg.max_time_s / cfg.step_s)))
         super().__init__(num_envs, cfg, recipe(cfg), limit, render_mode)
         self.map: OccupancyGrid2D = self.maps["map"]  # type: ignore[assignment]
         self.returns = np.zeros((self.num_envs, len(TERMS)))
@@ -377,7 +409,7 @@ class IndoorExploreEnv(ComposedEnv):
             "coverage": self.coverage[rows].copy(),
             "known_m2": self.map.known(self)[rows].copy(),
             "steps": steps,
-            "seconds": steps * self.config.drone.step_duration_s,
+            "seconds": steps * self.config.step_s,
             "world_id": ids,
             "scene": np.array([SCENE_NAMES.index(scenes[w]) if w < len(scenes) else -1 for w in ids], np.int64),
             **{f"return_{t}": self.returns[rows, k].copy() for k, t in enumerate(TERMS)},
