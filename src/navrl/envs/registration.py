@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-ENV_IDS = ("navrl/RoughTerrain-v0", "navrl/Moose-v0", "navrl/LidarNav-v0", "navrl/IndoorExplore-v0")
+ENV_IDS = (
+    "navrl/RoughTerrain-v0",
+    "navrl/Moose-v0",
+    "navrl/LidarNav-v0",
+    "navrl/IndoorExplore-v0",
+    "navrl/UAVGoalNav-v0",
+)
 
 
 def sensing_modes(env_id: str) -> tuple[str, ...]:
@@ -44,4 +50,11 @@ def register_envs() -> None:
             entry_point="navrl.envs.indoor_explore:make_single",
             vector_entry_point="navrl.envs.indoor_explore:IndoorExploreEnv",
             max_episode_steps=2800,  # 700 s of 0.25 s steps (seed 001's episode time)
+        )
+    if "navrl/UAVGoalNav-v0" not in gym.registry:
+        gym.register(
+            id="navrl/UAVGoalNav-v0",
+            entry_point="navrl.envs.uav_goal_nav:make_single",
+            vector_entry_point="navrl.envs.uav_goal_nav:UAVGoalNavEnv",
+            max_episode_steps=1000,  # 16 s of 0.016 s steps (seed 001's episode time, decimation 4)
         )

@@ -36,6 +36,8 @@ three never share a world:
 
 - ``rough-terrain-val`` (20 worlds x 10 cases), ``moose-val`` (10 x 10) and ``lidar-nav-val``
   (10 x 10): validation sets drawn like their env's test sets from other world and case seeds.
+- ``uav-goal-nav-100`` (test) and ``uav-goal-nav-val`` (validation): seed 001's Task 1 randomized,
+  one layout (box obstacle, start, goal) per world id of ``navrl/UAVGoalNav-v0``, 100 and 50 cases.
 - ``indoor-explore-val``: new starts in the training scenes A and D and starts in 8 generated plans
   of another world seed (10 each); never in B or C, which the tables report.
 
@@ -305,6 +307,32 @@ DEFINITIONS: dict[str, TestSetDefinition] = {
         sensing="range-10",
         purpose="validation",
         world_seed_key=("world", "seed"),
+    ),
+    "uav-goal-nav-100": TestSetDefinition(
+        env_id="navrl/UAVGoalNav-v0",
+        env_options={"preset": "randomized", "world": {"seed": 1_000_017}},
+        worlds=100,
+        cases_per_world=1,
+        seed=1_000_017,
+        description="seed 001 Task 1 randomized (issue 17): 100 unseen layouts of navrl/UAVGoalNav-v0 (one box "
+        "obstacle of 1-2 m per world id, world seed 1000017) x 1 start/goal pair 4-9 m apart, the obstacle between "
+        "them in most cases",
+        sensing="state",
+        world_seed_key=("world", "seed"),
+        pool_size_key=(),
+    ),
+    "uav-goal-nav-val": TestSetDefinition(
+        env_id="navrl/UAVGoalNav-v0",
+        env_options={"preset": "randomized", "world": {"seed": 2_000_017}},
+        worlds=50,
+        cases_per_world=1,
+        seed=2_000_017,
+        description="validation set of navrl/UAVGoalNav-v0 (model selection during training): drawn as "
+        "uav-goal-nav-100 from 50 other layouts (world seed 2000017) x 1 start/goal pair",
+        sensing="state",
+        purpose="validation",
+        world_seed_key=("world", "seed"),
+        pool_size_key=(),
     ),
 }
 
