@@ -25,6 +25,7 @@ TIME_LIMITS = {
     "navrl/Moose-v0": 1500,
     "navrl/LidarNav-v0": 600,
     "navrl/IndoorExplore-v0": 2800,
+    "navrl/UAVGoalNav-v0": 1000,
 }
 
 

@@ -48,6 +48,7 @@ PRESET_FILES = {
     "navrl/Moose-v0": "moose.yaml",
     "navrl/LidarNav-v0": "lidar_nav.yaml",
     "navrl/IndoorExplore-v0": "indoor_explore.yaml",
+    "navrl/UAVGoalNav-v0": "uav_goal_nav.yaml",
 }
 CSV_COLUMNS = (
     "time/total_timesteps",

@@ -17,7 +17,7 @@ is 0.016 s (62.5 Hz, the seed's; it called the rate a design flaw, §5.2.2). The
 ## Observation Space
 ``Dict`` by ``sensing``:
 
-- ``state`` (all): ``Box(9)`` float32 (named fields; clipped to the bounds):
+- ``state`` (all): ``Box(7)`` float32 (named fields; clipped to the bounds):
 
   | columns | field | content | min | max |
   |---|---|---|---|---|
