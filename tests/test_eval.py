@@ -338,6 +338,14 @@ def test_an_agent_runs_in_the_env_it_was_trained_in_or_is_refused():
         evaluate(terrain, SMALL)
     with pytest.raises(ValueError, match=r"max_tilt_deg: trained 60.0, evaluated 30.0"):
         evaluate(terrain, SMALL, overrides={"max_tilt_deg": 30.0})
+    # a field the env gained after the agent was saved counts as what the agent's options give today
+    older = AgentPolicy("ppo-zero")
+    del older.meta["env_config"]["max_tilt_deg"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        evaluate(older, SMALL)
+    with pytest.raises(ValueError, match=r"max_tilt_deg: trained 60.0, evaluated 30.0"):
+        evaluate(older, SMALL, overrides={"max_tilt_deg": 30.0})
     # an agent file records its full env config; older files get it rebuilt from their options
     import navrl
 

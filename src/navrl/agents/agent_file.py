@@ -280,6 +280,10 @@ class AgentPolicy:
     def _check_env_config(self, env_config: dict[str, Any], ignored: tuple[str, ...]) -> None:
         trained = flatten(trained_env_config(self.meta))
         running = flatten(json.loads(json.dumps(env_config)))
+        added = [k for k in running if k not in trained]
+        if added:  # fields the env gained after the agent was saved: what its own options give today
+            today = flatten(trained_env_config({k: v for k, v in self.meta.items() if k != "env_config"}))
+            trained.update({k: today[k] for k in added if k in today})
 
         def under(key: str, heads: Iterable[str]) -> bool:
             return any(key == h or key.startswith(f"{h}.") for h in heads)
