@@ -9,6 +9,9 @@ are noisy, ratios less so). Issue 2's targets at N = 1,024: >= 1,000,000 steps/s
 100 beams): >= 100,000 steps/s at N = 1,024 (``--envs lidar-nav`` runs only it). Issue 16's target for
 ``navrl/IndoorExplore-v0`` (A1 actions, O1: depth camera + map crop): >= 20,000 steps/s at N = 1,024
 (``--envs indoor-explore``; always at N = 1,024, random actions, so rows collide and restart often).
+Issue 17's targets for ``navrl/UAVGoalNav-v0`` (quadrotor + controller, 4 physics substeps a step) at
+N = 1,024: >= 300,000 steps/s without the camera (``sensing="state"``), >= 15,000 with it
+(``--envs uav-goal-nav``: sensing state, O2, O1, preset paper, uniform random commands).
 """
 
 from __future__ import annotations
@@ -53,8 +56,8 @@ def main() -> None:
     parser.add_argument(
         "--envs",
         nargs="+",
-        default=["rough-terrain", "lidar-nav", "indoor-explore"],
-        choices=["rough-terrain", "lidar-nav", "indoor-explore"],
+        default=["rough-terrain", "lidar-nav", "indoor-explore", "uav-goal-nav"],
+        choices=["rough-terrain", "lidar-nav", "indoor-explore", "uav-goal-nav"],
     )
     args = parser.parse_args()
 
@@ -113,6 +116,22 @@ def main() -> None:
             }
         )
         print(f"IndoorExplore A1 O1       N={n:5d}: {sps:12,.0f} steps/s  ({sps / reference:.3f} x reference)")
+    # navrl/UAVGoalNav-v0 (issue 17): quadrotor + controller at decimation 4, preset paper; targets at N = 1,024:
+    # >= 300,000 steps/s without the camera (sensing state), >= 15,000 with the 48 x 64 camera
+    n = 1024
+    for sensing in ("state", "O2", "O1") if "uav-goal-nav" in args.envs else ():
+        env = navrl.make_vec("navrl/UAVGoalNav-v0", num_envs=n, sensing=sensing)
+        sps = steps_per_second(env, n, args.seconds, lambda: rng.uniform(-1, 1, size=(1024, 3)).astype(np.float32))
+        rows.append(
+            {
+                "env": "navrl/UAVGoalNav-v0",
+                "sensing": sensing,
+                "num_envs": n,
+                "steps_per_s": round(sps),
+                "ratio_to_reference": sps / reference,
+            }
+        )
+        print(f"UAVGoalNav {sensing:15s} N={n:5d}: {sps:12,.0f} steps/s  ({sps / reference:.3f} x reference)")
     atomic_write_json(
         args.out,
         {
