@@ -30,6 +30,7 @@ def test_every_shipped_set_has_its_own_worlds_and_every_env_a_validation_set():
         "navrl/Moose-v0": "moose-val",
         "navrl/LidarNav-v0": "lidar-nav-val",
         "navrl/IndoorExplore-v0": "indoor-explore-val",
+        "navrl/UAVGoalNav-v0": "uav-goal-nav-val",
     }
     for env_id, name in VALIDATION_SETS.items():
         ts = load_test_set(name)
@@ -116,9 +117,8 @@ REPORTED_ON = {"rough-terrain-100", "rough-terrain-1000", "moose-10x10", "lidar-
 SELECTED_ON_THEIR_TEST_SET = {
     # issue 15: kept as the best periodic evaluation on rough-terrain-100, the set Table I reported;
     # their files predate the `selected_on` record. Retrained agents leave this list.
-    "ppo-immediate", "ppo-local-ahead", "ppo-local-centered",
     "rainbow-lstm-immediate-no-attention", "rainbow-lstm-local-ahead",
-    "rainbow-lstm-local-ahead-no-attention", "rainbow-lstm-local-centered",
+    "rainbow-lstm-local-ahead-no-attention",
     "rainbow-lstm-local-centered-no-attention", "rainbow-lstm-zero", "rainbow-lstm-zero-no-attention",
 }  # fmt: skip
 FINAL_MODELS = {  # shipped as the last model of their run: not selected on any set
