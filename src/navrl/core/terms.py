@@ -101,3 +101,41 @@ def compute_terminations(
     for code in range(len(terms), 0, -1):  # earlier terms win
         outcome[terms[code - 1].func(state, **terms[code - 1].params)] = code
     return outcome > 0, outcome
+
+
+class TermReturns:
+    """Each row's sums of named reward terms over its current episode (``final_info["return_<term>"]``).
+
+    An env calls :meth:`begin` for rows that start an episode, :meth:`add` with ``env.reward_terms``
+    after every step, and reads :meth:`metrics` for the rows that ended.
+    """
+
+    def __init__(self, num_envs: int, terms: Sequence[str]) -> None:
+        self.terms = tuple(terms)
+        self.sums = np.zeros((num_envs, len(self.terms)))
+        """(N, T) this episode's sum of each term, in :attr:`terms` order."""
+
+    @staticmethod
+    def names(terms: Sequence[str]) -> tuple[str, ...]:
+        """The metric names: ``return_<term>`` per term."""
+        return tuple(f"return_{t}" for t in terms)
+
+    def begin(self, rows: NDArray[np.int64]) -> None:
+        self.sums[rows] = 0.0
+
+    def add(self, reward_terms: dict[str, NDArray[np.floating]]) -> None:
+        for k, name in enumerate(self.terms):
+            self.sums[:, k] += reward_terms[name]
+
+    def metrics(self, rows: NDArray[np.int64]) -> dict[str, NDArray[np.float64]]:
+        return {f"return_{t}": self.sums[rows, k].copy() for k, t in enumerate(self.terms)}
+
+
+def step_limit(max_episode_steps: Any, max_time_s: float, step_s: float) -> Any:
+    """The env's step limit: ``max_episode_steps``, or fewer when ``max_time_s`` of ``step_s`` steps ends first.
+
+    A value that is not an integer >= 1 passes through unchanged, for the core's check to name it.
+    """
+    if isinstance(max_episode_steps, int | np.integer) and max_episode_steps >= 1:
+        return min(int(max_episode_steps), max(1, round(max_time_s / step_s)))
+    return max_episode_steps

@@ -107,7 +107,7 @@ from numpy.typing import NDArray
 from navrl.core.composed import ComposedEnv, Monitor, Recipe
 from navrl.core.config import build, check_choice, check_nested, check_range, replace
 from navrl.core.single import SingleEnv
-from navrl.core.terms import RewardTerm, TaskState, TerminationTerm
+from navrl.core.terms import RewardTerm, TaskState, TerminationTerm, TermReturns, step_limit
 from navrl.mapping.occupancy2d import OBSTACLE, UNKNOWN, OccupancyGrid2D, OccupancyGrid2DConfig
 from navrl.robots.geometric_controller import GeometricControllerConfig
 from navrl.robots.kinematic_drone import KinematicDrone, KinematicDroneConfig
@@ -367,7 +367,7 @@ def recipe(c: IndoorExploreConfig) -> Recipe:
 class IndoorExploreEnv(ComposedEnv):
     """Batched ``navrl/IndoorExplore-v0`` (see the module docstring, which is its spec)."""
 
-    metric_names = ("coverage", "known_m2", "steps", "seconds", "world_id", "scene", *(f"return_{t}" for t in TERMS))
+    metric_names = ("coverage", "known_m2", "steps", "seconds", "world_id", "scene", *TermReturns.names(TERMS))
 
     def __init__(
         self,
@@ -381,25 +381,26 @@ class IndoorExploreEnv(ComposedEnv):
         **fields: Any,
     ) -> None:
         cfg = indoor_config(preset, sensing, config, **fields)
-        limit: Any = max_episode_steps
-        if isinstance(limit, int | np.integer) and limit >= 1:  # else the core's check names it
-            limit = min(int(limit), max(1, round(cfg.max_time_s / cfg.step_s)))
+        limit = step_limit(max_episode_steps, cfg.max_time_s, cfg.step_s)
         super().__init__(num_envs, cfg, recipe(cfg), limit, render_mode)
         self.map: OccupancyGrid2D = self.maps["map"]  # type: ignore[assignment]
-        self.returns = np.zeros((self.num_envs, len(TERMS)))
-        """(N, 4) this episode's sums of the reward terms area, complete, collision, step."""
+        self.term_returns = TermReturns(self.num_envs, TERMS)
 
     @property
     def coverage(self) -> NDArray[np.float64]:
         """(N,) fraction of every row's ground truth its map knows."""
         return self.map.coverage(self)  # type: ignore[return-value]
 
+    @property
+    def returns(self) -> NDArray[np.float64]:
+        """(N, T) this episode's sums of the reward terms, in :data:`TERMS` order."""
+        return self.term_returns.sums
+
     def _begin_episodes(self, rows: NDArray[np.int64]) -> None:
-        self.returns[rows] = 0.0
+        self.term_returns.begin(rows)
 
     def _end_step(self, state: TaskState, terminated: NDArray[np.bool_]) -> None:
-        for k, name in enumerate(TERMS):
-            self.returns[:, k] += self.reward_terms[name]
+        self.term_returns.add(self.reward_terms)
 
     def episode_metrics(self, rows: NDArray[np.int64]) -> dict[str, NDArray[Any]]:
         scenes = self.config.world.scenes
@@ -412,7 +413,7 @@ class IndoorExploreEnv(ComposedEnv):
             "seconds": steps * self.config.step_s,
             "world_id": ids,
             "scene": np.array([SCENE_NAMES.index(scenes[w]) if w < len(scenes) else -1 for w in ids], np.int64),
-            **{f"return_{t}": self.returns[rows, k].copy() for k, t in enumerate(TERMS)},
+            **self.term_returns.metrics(rows),
         }
 
     def _episode_info(self, rows: NDArray[np.int64]) -> dict[str, NDArray[Any]]:

@@ -104,7 +104,7 @@ from navrl.core.composed import ComposedEnv, Monitor, Recipe, RowSel, Sensor
 from navrl.core.config import build, check_choice, check_interval, check_nested, check_range, replace
 from navrl.core.geometry import bearing_to
 from navrl.core.single import SingleEnv
-from navrl.core.terms import RewardTerm, TaskState, TerminationTerm
+from navrl.core.terms import RewardTerm, TaskState, TerminationTerm, TermReturns, step_limit
 from navrl.robots.quadrotor_drone import QuadrotorDrone, QuadrotorDroneConfig
 from navrl.sensors.camera import NO_LABEL, CameraConfig, DepthCamera, SemanticClasses, SemanticView
 from navrl.tasks import navigation as nav
@@ -390,7 +390,7 @@ def recipe(c: UAVGoalNavConfig) -> Recipe:
 class UAVGoalNavEnv(ComposedEnv):
     """Batched ``navrl/UAVGoalNav-v0`` (see the module docstring, which is its spec)."""
 
-    metric_names = ("world_id", "blocked", "seconds", *(f"return_{t}" for t in TERMS))
+    metric_names = ("world_id", "blocked", "seconds", *TermReturns.names(TERMS))
 
     def __init__(
         self,
@@ -404,32 +404,33 @@ class UAVGoalNavEnv(ComposedEnv):
         **fields: Any,
     ) -> None:
         cfg = goal_nav_config(preset, sensing, config, **fields)
-        limit: Any = max_episode_steps
-        if isinstance(limit, int | np.integer) and limit >= 1:  # else the core's check names it
-            limit = min(int(limit), max(1, round(cfg.max_time_s / cfg.step_s)))
+        limit = step_limit(max_episode_steps, cfg.max_time_s, cfg.step_s)
         super().__init__(num_envs, cfg, recipe(cfg), limit, render_mode)
         self.heading: HeadingMonitor = self.recipe.monitors[0]  # type: ignore[assignment]
-        self.returns = np.zeros((self.num_envs, len(TERMS)))
-        """(N, 5) this episode's sums of the reward terms, in :data:`TERMS` order."""
+        self.term_returns = TermReturns(self.num_envs, TERMS)
 
     @property
     def obstacle(self) -> NDArray[np.float64]:
         """(N, 4) x0, y0, x1, y1 [m] of every row's obstacle."""
         return self.worlds.obstacle(self)  # type: ignore[attr-defined]
 
+    @property
+    def returns(self) -> NDArray[np.float64]:
+        """(N, T) this episode's sums of the reward terms, in :data:`TERMS` order."""
+        return self.term_returns.sums
+
     def _begin_episodes(self, rows: NDArray[np.int64]) -> None:
-        self.returns[rows] = 0.0
+        self.term_returns.begin(rows)
 
     def _end_step(self, state: TaskState, terminated: NDArray[np.bool_]) -> None:
-        for k, name in enumerate(TERMS):
-            self.returns[:, k] += self.reward_terms[name]
+        self.term_returns.add(self.reward_terms)
 
     def episode_metrics(self, rows: NDArray[np.int64]) -> dict[str, NDArray[Any]]:
         return {
             "world_id": np.array([self.worlds.world_id(self, int(i)) for i in rows], np.int64),
             "blocked": self.heading.blocked[rows].copy(),
             "seconds": self.elapsed[rows] * self.config.step_s,
-            **{f"return_{t}": self.returns[rows, k].copy() for k, t in enumerate(TERMS)},
+            **self.term_returns.metrics(rows),
         }
 
     def _step_info(self, row: int) -> dict[str, Any]:
