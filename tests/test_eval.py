@@ -408,3 +408,24 @@ def test_training_records_the_full_env_config_and_evaluation_checks_it():
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no word: the same env (the preset's progress reward included)
         policy.check_env("navrl/LidarNav-v0", same.single_observation_space, env_config_of(same))
+
+
+def test_a_deliberate_change_of_dynamics_is_refused_unless_named_as_a_transfer():
+    import navrl
+    from navrl.agents.agent_file import AgentPolicy, env_config_of
+    from navrl.agents.train import _meta, make_env, resolve_config
+    from navrl.eval.evaluate import evaluate
+    from navrl.eval.test_sets import TestSet, load_test_set
+
+    config = resolve_config("navrl/IndoorExplore-v0", "ppo", None, {"env": {"preset": "a2-o1"}, "num_envs": 1})
+    policy = AgentPolicy.from_model(None, _meta(config, make_env(config, 0), 0, "tiny"))
+    flying = navrl.make_vec("navrl/IndoorExplore-v0", num_envs=1, preset="a2-o1", dynamics="quadrotor")
+    space, running = flying.single_observation_space, env_config_of(flying)
+    with pytest.raises(ValueError, match=r"dynamics: trained 'kinematic', evaluated 'quadrotor'"):
+        policy.check_env("navrl/IndoorExplore-v0", space, running)
+    with pytest.warns(UserWarning, match=r"deliberately changed env \(transfer\): dynamics: trained 'kinematic'"):
+        policy.check_env("navrl/IndoorExplore-v0", space, running, transfer=("dynamics",))
+    full = load_test_set("indoor-explore-268")
+    small = TestSet("ie-one", full.env_id, full.env_options, full.cases[:1], seed=full.seed)
+    with pytest.raises(ValueError, match=r"transfer: 'dynamic' is no field of navrl/IndoorExplore-v0's config"):
+        evaluate(policy, small, overrides={"dynamics": "quadrotor"}, transfer=("dynamic",))

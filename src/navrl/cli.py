@@ -75,6 +75,14 @@ def main(argv: list[str] | None = None) -> int:
         metavar="KEY=VALUE",
         help="env option for every run, e.g. world.obstacles=5 (not one the test set fixes)",
     )
+    ev.add_argument(
+        "--transfer",
+        action="append",
+        default=[],
+        metavar="FIELD",
+        help="env config field an agent runs with another value than it was trained with, on purpose "
+        "(warned about, not refused), e.g. --env-option dynamics=quadrotor --transfer dynamics",
+    )
     ev.add_argument("--trajectories", type=int, default=4, help="cases whose paths are plotted")
     ev.add_argument("--out", type=Path, default=None, help="run folder (default runs/eval-<test set>)")
 
@@ -257,6 +265,7 @@ def _eval(args: argparse.Namespace, argv: list[str] | None) -> int:
         env_id=args.env,
         scenarios=args.scenario,
         env_options=options,
+        transfer=tuple(args.transfer),
     )
     print(f"report in {out}/")
     return 0
@@ -274,6 +283,7 @@ def _run_evaluations(
     full_tables: bool = True,
     scenarios: list[str] | None = None,
     env_options: dict[str, Any] | None = None,
+    transfer: tuple[str, ...] = (),
 ) -> None:
     """Evaluate every spec (in every scenario: planners in each, agents in their own), print and write the tables."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
@@ -304,6 +314,7 @@ def _run_evaluations(
                     overrides=overrides,
                     trajectories=trajectories,
                     on_case=partial(_advance, bar, task),
+                    transfer=transfer,
                 )
             )
     print_tables(evaluations, test_set.name, seed003=full_tables, env_id=test_set.env_id)

@@ -25,6 +25,9 @@ evaluation runs, field by field, and
 - warns where only rewards differ (:func:`reward_only`: returns change, outcomes do not) and
   where the worlds differ (:data:`WORLD_FIELDS`: the test set's terrain or maps are not the
   ones trained on, which is what a test set may do);
+- warns, too, on the fields a caller names in ``transfer``: a deliberate change of the env the agent
+  runs in (sim-to-sim transfer, e.g. ``navrl eval --env-option dynamics=quadrotor --transfer
+  dynamics`` flies a kinematically trained explorer through the quadrotor controller);
 - refuses (``ValueError`` naming each field, the trained and the evaluated value) on anything
   else (sensing, vehicle, lidar, tip-over limit, goal tolerance, ...) and on another
   ``scenario`` than the one trained in (seed 002's scenarios, given by name).
@@ -256,13 +259,15 @@ class AgentPolicy:
         *,
         fixed: Iterable[str] = (),
         options: dict[str, Any] | None = None,
+        transfer: Iterable[str] = (),
     ) -> None:
         """``ValueError`` unless the agent was trained for this env, env config and observation space.
 
         ``env_config``: the full config of the evaluated env (:func:`env_config_of`); fields in
         ``fixed`` (dotted, with what lies below them: a test set's options) may differ;
-        ``options``: the env options of the run (its ``scenario`` must be the agent's). See the
-        module docstring for what is ignored, warned about and refused.
+        ``options``: the env options of the run (its ``scenario`` must be the agent's); fields in
+        ``transfer`` (dotted) are changed on purpose and only warned about. See the module
+        docstring for what is ignored, warned about and refused.
         """
         if env_id != self.meta["env_id"]:
             raise ValueError(f"agent {self.path} was trained for {self.meta['env_id']}, not for {env_id}")
@@ -270,14 +275,16 @@ class AgentPolicy:
         if trained is not None and running is not None and trained != running:
             raise ValueError(f"agent {self.name} ({self.path}) was trained in scenario {trained!r}, not in {running!r}")
         if env_config is not None:
-            self._check_env_config(env_config, (*fixed, *TRAINING_ONLY, *CASE_SAMPLING))
+            self._check_env_config(env_config, (*fixed, *TRAINING_ONLY, *CASE_SAMPLING), tuple(transfer))
         if str(observation_space) != self.meta["observation_space"]:
             raise ValueError(
                 f"agent {self.path} was trained on observations {self.meta['observation_space']}, "
                 f"not on {observation_space} (sensing {self.meta['sensing']!r})"
             )
 
-    def _check_env_config(self, env_config: dict[str, Any], ignored: tuple[str, ...]) -> None:
+    def _check_env_config(
+        self, env_config: dict[str, Any], ignored: tuple[str, ...], transfer: tuple[str, ...] = ()
+    ) -> None:
         trained = flatten(trained_env_config(self.meta))
         running = flatten(json.loads(json.dumps(env_config)))
         added = [k for k in running if k not in trained]
@@ -300,7 +307,8 @@ class AgentPolicy:
                 f"{k}: trained {trained.get(k, '<absent>')!r}, evaluated {running.get(k, '<absent>')!r}" for k in keys
             )
 
-        refused = [k for k in differ if not reward_only(k) and not under(k, WORLD_FIELDS)]
+        warned = (*WORLD_FIELDS, *transfer)
+        refused = [k for k in differ if not reward_only(k) and not under(k, warned)]
         if refused:
             raise ValueError(
                 f"agent {self.name} ({self.path}) was trained in another env than this evaluation runs: "
@@ -308,9 +316,11 @@ class AgentPolicy:
                 "run it with those, e.g. navrl eval --scenario / --env-option)"
             )
         worlds = [k for k in differ if under(k, WORLD_FIELDS)]
-        rewards = [k for k in differ if reward_only(k)]
+        moved = [k for k in differ if under(k, transfer) and not under(k, WORLD_FIELDS)]
+        rewards = [k for k in differ if reward_only(k) and not under(k, transfer)]
         notes = {
             "on other worlds than it was trained on": worlds,
+            "in a deliberately changed env (transfer)": moved,
             "with other rewards than it was trained with (returns differ, outcomes do not)": rewards,
         }
         for what, keys in notes.items():

@@ -124,6 +124,16 @@ def _set(options: dict[str, Any], key: str, value: Any) -> None:
     node[leaf] = copy.deepcopy(value)
 
 
+def _check_transfer(env: Any, env_id: str, transfer: tuple[str, ...]) -> None:
+    """``ValueError`` naming each ``transfer`` field that is no field of ``env``'s config."""
+    from navrl.agents.agent_file import env_config_of, flatten
+
+    keys = flatten(env_config_of(env))
+    unknown = [t for t in transfer if not any(_overlap(k, t) for k in keys)]
+    if unknown:
+        raise ValueError(f"transfer: {', '.join(map(repr, unknown))} is no field of {env_id}'s config")
+
+
 def evaluate(
     policy: Policy,
     test_set: TestSet,
@@ -136,10 +146,13 @@ def evaluate(
     stuck_window: int = 200,
     stuck_radius_m: float = 1.0,
     on_case: Callable[[EpisodeRecord], None] | None = None,
+    transfer: tuple[str, ...] = (),
 ) -> Evaluation:
     """Run ``policy`` once on every case of ``test_set`` (all cases in one batch).
 
     ``sensing``: the env's sensing (an agent's own when None; else the env's or scenario's).
+    ``transfer``: env config fields (dotted) an agent is deliberately run with other values of than
+    it was trained with (``overrides`` sets them), warned about instead of refused.
     """
     if stuck_window < 1 or stuck_radius_m <= 0:
         raise ValueError(f"stuck_window must be >= 1 and stuck_radius_m > 0; got {stuck_window}, {stuck_radius_m}")
@@ -154,11 +167,14 @@ def evaluate(
         max_episode_steps = gym.spec(test_set.env_id).max_episode_steps
     options = env_options(test_set, sensing, overrides, trained)
     env = navrl.make_vec(test_set.env_id, num_envs=n, max_episode_steps=max_episode_steps, **options)
+    if transfer:
+        _check_transfer(env, test_set.env_id, transfer)
     if check is not None:
         from navrl.agents.agent_file import env_config_of, flatten
 
         fixed = flatten(test_set.env_options)
-        check(test_set.env_id, env.single_observation_space, env_config_of(env), fixed=fixed, options=options)
+        config = env_config_of(env)
+        check(test_set.env_id, env.single_observation_space, config, fixed=fixed, options=options, transfer=transfer)
     env.autoreset = False
     outcomes = env_outcomes(env)
     metric_names = env_metric_names(env)
