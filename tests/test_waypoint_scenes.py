@@ -111,6 +111,11 @@ def test_office_frame_and_target_region() -> None:
         iy = np.floor((pts[:, 1] - p.origin_m[1]) / 0.1).astype(int)
         assert reach[iy, ix].all(), variant
     assert math.isclose(sum(a[4] for a in OFFICE_AISLES), 1.0)
+    # the code's 0.7 m map cells tile the plan from its origin: about 4,400 cells of 0.7 x 0.7 x 0.35 m inside
+    free = reachable_cells(plan, 0.7, 1.5, 0.3, height_tol_m=0.2)
+    assert free.shape == (16, 35)
+    ix0, iy0, ix1, iy1 = OFFICE_INTERIOR
+    assert 4000 < (ix1 - ix0) * (iy1 - iy0) / 0.49 * plan.ceiling_m / 0.35 < 4500
 
 
 def test_office_counts_desks_monitors_chairs() -> None:
