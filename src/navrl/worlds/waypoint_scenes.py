@@ -21,8 +21,8 @@ between. navrl's room, in the code's frame (``origin_m`` set so its coordinates 
   ten desks: two columns back to back, split by the y = 0 aisle into two desks south and three
   north. A desk is 0.7 m x 1.3 m, top 0.75 m, with a monitor (0.5 m wide, 0.1 m deep, top 1.2 m)
   0.1 m from its back edge and a chair (0.5 m square, top 0.95 m) 0.2 m in front of it: 40
-  desks, 40 monitors, 40 chairs, everything 0.2 m or more apart (0.1 m in variants) and 0.6 m or more from the aisle
-  lines (0.7 m in variant 0), so waypoints can be drawn on every aisle;
+  desks, 40 monitors, 40 chairs, everything 0.2 m or more apart (0.1 m in variants) and 0.6 m or
+  more from the aisle lines (0.7 m in variant 0), so waypoints can be drawn on every aisle;
 - monitors carry NYUDv2's ``"television"`` class (its class for screens; nothing else in the room
   has it, so issue 19 can search for them by label, where ``"otherprop"`` is a catch-all), desks
   ``"desk"``, chairs ``"chair"``, walls ``"wall"``.
