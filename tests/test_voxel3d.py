@@ -261,6 +261,25 @@ def test_thresholds_count_detections() -> None:
     assert m.counts[0, 3] == 1 and (m.cells[0, 4, 7, 7] >> 12) & 15 == 3
 
 
+def test_a_row_updates_alike_in_a_batch_and_alone() -> None:
+    """The parallel build (batches of 8 rows and more) and the serial one give every row the same map."""
+    cfg = SMALL["office"]
+    rng = np.random.default_rng(11)
+    n = 10
+    maps = [VoxelMap3D(cfg), VoxelMap3D(cfg)]
+    rows = np.arange(n)
+    occ = random_occupancy(rng, cfg, n, 0.08)
+    for m in maps:
+        m.allocate(n)
+        m.clear(rows, np.zeros((n, 4)))
+        with_obstacles(m, rows, occ)
+    poses = random_poses(rng, cfg, maps[0].origin_m[0], n)
+    maps[0].integrate(rows, poses)
+    for i in rows:
+        maps[1].integrate(np.array([i]), poses)
+    assert np.array_equal(maps[0].cells, maps[1].cells) and np.array_equal(maps[0].counts, maps[1].counts)
+
+
 # ---------------------------------------------------------------------- obstacle detection against the camera
 def room_env(poses: np.ndarray, z: float) -> SimpleNamespace:
     """A bare 10 m x 10 m room (walls 0.1 m thick on its edge, ceiling 3 m) as a FloorPlan world."""
