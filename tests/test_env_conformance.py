@@ -26,6 +26,7 @@ TIME_LIMITS = {
     "navrl/LidarNav-v0": 600,
     "navrl/IndoorExplore-v0": 2800,
     "navrl/UAVGoalNav-v0": 1000,
+    "navrl/WaypointNav3D-v0": 512,
 }
 
 

@@ -10,6 +10,7 @@ ENV_IDS = (
     "navrl/LidarNav-v0",
     "navrl/IndoorExplore-v0",
     "navrl/UAVGoalNav-v0",
+    "navrl/WaypointNav3D-v0",
 )
 
 
@@ -57,4 +58,11 @@ def register_envs() -> None:
             entry_point="navrl.envs.uav_goal_nav:make_single",
             vector_entry_point="navrl.envs.uav_goal_nav:UAVGoalNavEnv",
             max_episode_steps=1000,  # 16 s of 0.016 s steps (seed 001's episode time, decimation 4)
+        )
+    if "navrl/WaypointNav3D-v0" not in gym.registry:
+        gym.register(
+            id="navrl/WaypointNav3D-v0",
+            entry_point="navrl.envs.waypoint_nav3d:make_single",
+            vector_entry_point="navrl.envs.waypoint_nav3d:WaypointNav3DEnv",
+            max_episode_steps=512,  # seed 004's code
         )
