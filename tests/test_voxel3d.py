@@ -381,8 +381,44 @@ def test_crop_layout_precedence_and_the_map_part() -> None:
     sub = VoxelMap3D(replace(cfg, crop_states=("visible", "visited", "occupied")))
     sub.bind(env)  # type: ignore[arg-type]
     sub.reset(env, np.arange(2))  # type: ignore[arg-type]
-    assert sub.crop(env, np.array([1])).shape == (1, 9, c, c)  # type: ignore[arg-type]
+    three = sub.crop(env, np.array([1]))  # type: ignore[arg-type]
+    assert three.shape == (1, 9, c, c)
+    assert three[0, 3 + 1, half, half] == 1 and three[0, :, half, half].sum() == 1  # no agent channel: visited
     assert set(m.planner_info(env)) == {f"voxel_map_{k}" for k in ("cells", "thresholds", "origin_m", "cell_m")}  # type: ignore[arg-type]
+
+
+def test_crop_equals_a_python_crop() -> None:
+    """Random states, robots at the lowest and highest layers too (the crop reaches past the map in z)."""
+    cfg = VoxelMapConfig.office(extent_xy_m=(9.8, 9.8), border_m=3.0, crop_xy=9, crop_z=5, **ONES)
+    rng = np.random.default_rng(13)
+    n = 5
+    m = VoxelMap3D(cfg)
+    m.allocate(n)
+    rows = np.arange(n)
+    m.clear(rows, np.zeros((n, 4)))
+    poses = random_poses(rng, cfg, m.origin_m[0], n)
+    poses[0, 3], poses[1, 3] = -0.3, 3.45  # the floor layer, the top layer
+    for kind in ("visible", "visited", "obstacle", "target"):
+        occ = random_occupancy(rng, cfg, n, 0.2)
+        per_row = [centres(cfg, m.origin_m[i])[occ[i]] for i in rows]
+        m.add_detections(kind, rows, np.stack(per_row))
+    crop = m.crop_rows(rows, poses)
+    nz, ny, nx = cfg.shape
+    half, hz = cfg.crop_xy // 2, cfg.crop_z // 2
+    for i in rows:
+        bx, by, bz = voxel_of(cfg, m.origin_m[i], poses[i, [0, 1, 3]])
+        code = np.zeros(cfg.shape, np.int64)  # precedence: later assignments win
+        for state, c in (("visible", 1), ("visited", 2), ("obstacle", 3), ("target", 4)):
+            code[m.has_state(state, i)] = c
+        want = np.zeros_like(crop[i])
+        for layer in range(cfg.crop_z):
+            for r in range(cfg.crop_xy):
+                for q in range(cfg.crop_xy):
+                    iz, iy, ix = bz - hz + layer, by + half - r, bx - half + q
+                    c = code[iz, iy, ix] if 0 <= iz < nz and 0 <= iy < ny and 0 <= ix < nx else 0
+                    c = 5 if (layer, r, q) == (hz, half, half) else c
+                    want[c * cfg.crop_z + layer, r, q] = 1
+        assert np.array_equal(crop[i], want), i
 
 
 # ---------------------------------------------------------------------- bad input

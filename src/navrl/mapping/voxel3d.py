@@ -45,10 +45,12 @@ leaves ``z_range_m``, would need a larger map than ``extent_xy_m`` and raises ``
 **Crop** (:meth:`VoxelMap3D.crop`): uint8 one-hot ``(S * crop_z, crop_xy, crop_xy)``, channel
 ``s * crop_z + layer`` for state ``s`` of ``crop_states`` and z layer ``layer`` (0 lowest), centred on the
 robot's voxel, north up (row 0 is +y, column 0 is -x, the world axes the seed's code slices). Outside the
-map reads unknown. The code's crops are even (32 x 32, 24 x 24): with an even side the robot cannot sit in
-the middle (the code puts it at index 16 of 32, 16 voxels on its -x / -y side and 15 on the other), an
-asymmetry a policy must learn; here the side is odd (33 x 33 x 3, 25 x 25 x 1), and the code's crop is
-``crop[..., 1:, :32]`` of it (its voxels -16 .. +15 around the robot; rows run from +y to -y).
+map reads unknown; the centre voxel reads agent (or, without an agent channel, what the map holds there);
+a voxel whose state has no channel is all-zero. The code's crops are even (32 x 32, 24 x 24): with an even
+side the robot cannot sit in the middle (the code puts it at index 16 of 32, 16 voxels on its -x / -y side
+and 15 on the other), an asymmetry a policy must learn; here the side is odd (33 x 33 x 3, 25 x 25 x 1),
+and the code's crop is ``crop[..., 1:, :32]`` of it (voxels -16 .. +15 around the robot; rows run from +y
+to -y).
 
 **Counts** (cheap: kept by the kernel as voxels change): :attr:`VoxelMap3D.seen` (N,) voxels visible,
 :attr:`VoxelMap3D.newly_seen` (N,) voxels that became visible in the robot's last update (the exploration

@@ -254,7 +254,8 @@ def crop_maps(
 ) -> None:
     """``out[k]`` (S * Cz, C, C): the one-hot crop of robot ``rows[k]``'s map around its voxel (north up:
     row 0 is +y, column 0 is -x; layer 0 the lowest of ``n_layers``); channel ``channel_of[code] * Cz +
-    layer``, none where ``channel_of[code]`` is -1. Outside the map reads unknown; the centre is the agent."""
+    layer``, none where ``channel_of[code]`` is -1. Outside the map reads unknown; the centre is the agent
+    (when the crop has that channel)."""
     nz, ny, nx = cells.shape[1], cells.shape[2], cells.shape[3]
     size = out.shape[2]
     half = size // 2
@@ -265,19 +266,25 @@ def crop_maps(
         bx = math.floor((body[i, 0] - origin[i, 0]) / cell_xy)
         by = math.floor((body[i, 1] - origin[i, 1]) / cell_xy)
         bz = math.floor((body[i, 3] - origin[i, 2]) / cell_z)
-        out[k] = 0
+        code = np.zeros((n_layers, size, size), np.uint8)  # C_UNKNOWN where the map ends
+        q_lo, q_hi = max(0, half - bx), min(size, nx - bx + half)  # columns inside the map
         for layer in range(n_layers):
             iz = bz - half_z + layer
+            if not 0 <= iz < nz:
+                continue
             for r in range(size):
                 iy = by + half - r
-                for q in range(size):
-                    ix = bx - half + q
-                    if 0 <= ix < nx and 0 <= iy < ny and 0 <= iz < nz:
-                        code = _code(int(g[iz, iy, ix]), thr)
-                    else:
-                        code = C_UNKNOWN
-                    if layer == half_z and r == half and q == half and channel_of[C_AGENT] >= 0:
-                        code = C_AGENT
-                    ch = channel_of[code]
-                    if ch >= 0:
-                        out[k, ch * n_layers + layer, r, q] = 1
+                if 0 <= iy < ny:
+                    for q in range(q_lo, q_hi):
+                        code[layer, r, q] = _code(int(g[iz, iy, bx - half + q]), thr)
+        if channel_of[C_AGENT] >= 0:  # else the robot's voxel shows what the map holds there
+            code[half_z, half, half] = C_AGENT
+        for state in range(channel_of.shape[0]):  # one plane per channel, written in order
+            ch = channel_of[state]
+            if ch < 0:
+                continue
+            for layer in range(n_layers):
+                plane = out[k, ch * n_layers + layer]
+                for r in range(size):
+                    for q in range(size):
+                        plane[r, q] = 1 if code[layer, r, q] == state else 0
