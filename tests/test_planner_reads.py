@@ -25,6 +25,7 @@ SENSING_OF_ENV = {
     "navrl/Moose-v0": ("zero", "lidar"),
     "navrl/LidarNav-v0": ("lidar-100", "lidar-100-to-10"),
     "navrl/IndoorExplore-v0": ("O1", "O2-filtered"),
+    "navrl/WaypointNav3D-v0": ("depth",),
 }
 """Sensing modes each planner is run with in the env it declares: flat and Dict observations, several widths."""
 STEPS = 12
@@ -83,7 +84,7 @@ def test_every_registered_planner_declares_reads_and_privileged(name):
         assert len(set(r.obs)) == len(r.obs) and len(set(r.info)) == len(r.info)
     # only A* sees the whole map (evaluation marks its rows "(full map)"); ego-graph reads the
     # terrain at its expanded nodes only, and says so
-    assert cls.privileged == (name == "a-star")
+    assert cls.privileged == (name in ("a-star", "waypoint-a-star"))
     if name == "ego-graph":
         assert "heights" in cls.reads[0].info and "expanded nodes" in cls.reads[0].note
 

@@ -31,6 +31,7 @@ def test_every_shipped_set_has_its_own_worlds_and_every_env_a_validation_set():
         "navrl/LidarNav-v0": "lidar-nav-val",
         "navrl/IndoorExplore-v0": "indoor-explore-val",
         "navrl/UAVGoalNav-v0": "uav-goal-nav-val",
+        "navrl/WaypointNav3D-v0": "waypoint-nav-3d-val",
     }
     for env_id, name in VALIDATION_SETS.items():
         ts = load_test_set(name)

@@ -40,6 +40,9 @@ three never share a world:
   one layout (box obstacle, start, goal) per world id of ``navrl/UAVGoalNav-v0``, 100 and 50 cases.
 - ``indoor-explore-val``: new starts in the training scenes A and D and starts in 8 generated plans
   of another world seed (10 each); never in B or C, which the tables report.
+- ``waypoint-nav-3d-200`` (test) and ``waypoint-nav-3d-val`` (validation): seed 004's local navigation,
+  one waypoint per case (``waypoints_per_episode=1``) of ``navrl/WaypointNav3D-v0`` in unseen office
+  variants; the test set's case seed is the first from 1000018 up that gives exactly 20 invalid waypoints.
 
 :func:`draw_test_set` draws a set like a shipped one from any seeds and sizes (``navrl testset
 generate --like rough-terrain-100 --world-seed S --case-seed C --worlds W --cases-per-world K
@@ -333,6 +336,38 @@ DEFINITIONS: dict[str, TestSetDefinition] = {
         purpose="validation",
         world_seed_key=("world", "seed"),
         pool_size_key=(),
+    ),
+    "waypoint-nav-3d-200": TestSetDefinition(
+        env_id="navrl/WaypointNav3D-v0",
+        env_options={
+            "world": {"family": "office", "seed": 1_000_018, "worlds": 20, "pool_size": 20},
+            "waypoints_per_episode": 1,
+        },
+        worlds=20,
+        cases_per_world=10,
+        seed=1_000_026,
+        description="seed 004 local navigation (issue 18): 200 waypoints (20 invalid) of navrl/WaypointNav3D-v0, "
+        "10 starts in each of 20 unseen office variants (1000018-1000037); one waypoint per case; the case seed is "
+        "the first from 1000018 up whose draw has exactly 20 invalid waypoints",
+        sensing="depth",
+        world_seed_key=("world", "seed"),
+        pool_size_key=("world", "pool_size"),
+    ),
+    "waypoint-nav-3d-val": TestSetDefinition(
+        env_id="navrl/WaypointNav3D-v0",
+        env_options={
+            "world": {"family": "office", "seed": 2_000_018, "worlds": 10, "pool_size": 10},
+            "waypoints_per_episode": 1,
+        },
+        worlds=10,
+        cases_per_world=10,
+        seed=2_000_018,
+        description="validation set of navrl/WaypointNav3D-v0 (model selection during training): drawn as "
+        "waypoint-nav-3d-200 from 10 other office variants (2000018-2000027) x 10 waypoints",
+        sensing="depth",
+        purpose="validation",
+        world_seed_key=("world", "seed"),
+        pool_size_key=("world", "pool_size"),
     ),
 }
 

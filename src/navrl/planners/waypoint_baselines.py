@@ -274,22 +274,26 @@ class WaypointAStar:
 # ---------------------------------------------------------------------------------------- reactive
 @dataclass(frozen=True)
 class ReactiveNavigatorConfig:
-    """Thresholds of :class:`ReactiveNavigator`."""
+    """Thresholds of :class:`ReactiveNavigator` (the env's camera: 90 deg, square pixels)."""
 
     range_m: float = 10.0
     """The depth and distance cap of the observation [m] (the env's camera range), > 0."""
+    hfov_deg: float = 90.0
+    """The camera's horizontal field of view [deg] (square pixels), in (0, 180)."""
     terminate_m: float = 0.4
     """Terminate when the waypoint is nearer [m] (inside the 0.5 m reach radius), > 0."""
-    clear_m: float = 0.8
-    """Fly forward while every pixel of the centre window is farther [m], > 0."""
-    window: tuple[int, int] = (16, 28)
-    """Rows and columns of the centre window [px] (64 x 64 at 90 deg: 28 columns span ~43 deg, the body's
-    width at 0.6 m)."""
+    clear_m: float = 0.75
+    """Forward is blocked by a point nearer than this [m] (a 0.25 m step + the 0.25 m body + 0.25 m margin)
+    inside the corridor the body sweeps, > 0."""
+    half_width_m: float = 0.35
+    """Half width of that corridor [m] (the body's 0.25 m radius + 0.1 m), > 0."""
+    half_height_m: float = 0.2
+    """Half height of that corridor [m] (the body's 0.1 m + 0.1 m), > 0."""
     turn_deg: float = 10.0
     """The env's rotation step [deg] (it turns while the bearing exceeds half of it), > 0."""
     detour_steps: int = 6
     """Forward moves it skirts an obstacle for before turning back to the bearing, >= 0."""
-    patience: int = 60
+    patience: int = 80
     """Terminate after this many steps without ``progress_m`` of progress, >= 1."""
     progress_m: float = 0.25
     """Progress that resets the patience [m], > 0."""
@@ -299,48 +303,65 @@ class ReactiveNavigator:
     """Depth-only reactive flight to the waypoint (module docstring).
 
     Knows: the depth image and the waypoint's distance and bearing (observation fields ``depth`` and
-    ``goal``: what the learned agent sees) and which rows began an episode (``new_episode``). No map, no pose.
+    ``goal``: what the learned agent sees), its own size and step (config) and which rows began an episode
+    (``new_episode``). No map, no pose, no height. Forward is blocked when a pixel's point lies nearer than
+    ``clear_m`` inside the corridor the body sweeps (lateral offset ``D tan(phi)`` and vertical offset
+    ``D tan(psi)`` of a pixel of depth D within the half width and half height). Blocked with every blocking
+    point below the camera and the view above clear of ceiling for 0.5 m: it ascends (over a desk or a
+    monitor); else it turns left and skirts the obstacle.
     """
 
-    name = "reactive"
+    name = "waypoint-reactive"
     reads = (Reads(ENV_ID, obs=("depth", "goal"), info=("new_episode",)),)
     privileged = False
 
     def __init__(self, config: ReactiveNavigatorConfig | None = None) -> None:
         self.config = c = config or ReactiveNavigatorConfig()
-        for fname in ("range_m", "terminate_m", "clear_m", "turn_deg", "progress_m"):
+        for fname in ("range_m", "terminate_m", "clear_m", "half_width_m", "half_height_m", "turn_deg", "progress_m"):
             check_range(f"ReactiveNavigatorConfig.{fname}", getattr(c, fname), 0.0, 1000.0, low_open=True)
+        check_range("ReactiveNavigatorConfig.hfov_deg", c.hfov_deg, 0.0, 180.0, low_open=True, high_open=True)
         check_range("ReactiveNavigatorConfig.detour_steps", c.detour_steps, 0, 10_000)
         check_range("ReactiveNavigatorConfig.patience", c.patience, 1, 100_000)
-        self.best = self.waiting = self.detour = np.zeros(0)
+        self.best = np.zeros(0)
+        self.waiting = self.detour = np.zeros(0, np.int64)
+
+    def _tangents(self, h: int, w: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        f = 0.5 * w / math.tan(0.5 * math.radians(self.config.hfov_deg))
+        rows = (0.5 * h - np.arange(h, dtype=np.float64) - 0.5) / f
+        cols = (0.5 * w - np.arange(w, dtype=np.float64) - 0.5) / f
+        return rows.astype(np.float64), cols.astype(np.float64)
 
     def act(self, obs: Any, info: Any = None) -> NDArray[np.int64]:
         c = self.config
         fields = fields_of(info)
         goal = observed(obs, fields, "goal", type(self).__name__)
-        depth = np.asarray(obs["depth"])
+        depth = np.asarray(observed(obs, fields, "depth", type(self).__name__))[:, 0] * c.range_m  # (N, H, W) [m]
         n = len(goal)
         new = np.asarray(info["new_episode"], np.bool_) if isinstance(info, dict) else np.zeros(n, np.bool_)
         if len(self.best) != n:
             self.best, self.waiting, self.detour = np.full(n, np.inf), np.zeros(n, np.int64), np.zeros(n, np.int64)
         d = goal[:, 0] * c.range_m
         theta = np.arctan2(goal[:, 1], goal[:, 2])
-        # a new episode, or a new waypoint (the distance jumps after its own terminate): start afresh
+        # a new episode, or a new waypoint (after its own terminate): start afresh
         fresh = new | (self.waiting < 0)
         self.best[fresh], self.waiting[fresh], self.detour[fresh] = np.inf, 0, 0
         better = d < self.best - c.progress_m
         self.best[better] = d[better]
         self.waiting = np.where(better, 0, self.waiting + 1)
-        h, w = depth.shape[-2:]
-        r0, c0 = (h - c.window[0]) // 2, (w - c.window[1]) // 2
-        clear = depth[:, 0, r0 : r0 + c.window[0], c0 : c0 + c.window[1]].min(axis=(1, 2)) * c.range_m > c.clear_m
+        t_row, t_col = self._tangents(*depth.shape[1:])
+        rise = depth * t_row[None, :, None]  # height of each pixel's point above the camera [m]
+        near = (depth < c.clear_m) & (np.abs(depth * t_col[None, None, :]) < c.half_width_m)
+        blocking = near & (np.abs(rise) < c.half_height_m)
+        clear = ~blocking.any(axis=(1, 2))
+        below = ~(blocking & (rise > -0.5 * c.half_height_m)).any(axis=(1, 2))
+        headroom = ~((rise > 0) & (rise < 0.5 + c.half_height_m) & near).any(axis=(1, 2))
         half = 0.5 * math.radians(c.turn_deg)
         steer = np.where(theta > half, LEFT, np.where(theta < -half, RIGHT, FORWARD))
-        steer = np.where((steer == FORWARD) & ~clear, LEFT, steer)
-        start_detour = ~clear & (self.detour == 0)
+        climb = ~clear & below & headroom
+        start_detour = ~clear & ~climb & (self.detour == 0)
         self.detour[start_detour] = c.detour_steps + 1
-        skirting = self.detour > 0
-        action = np.where(skirting, np.where(clear, FORWARD, LEFT), steer)
+        skirting = (self.detour > 0) & ~climb
+        action = np.where(climb, UP, np.where(skirting, np.where(clear, FORWARD, LEFT), steer))
         self.detour = np.where(skirting & clear, self.detour - 1, self.detour)
         stop = (d < c.terminate_m) | (self.waiting >= c.patience)
         action = np.where(stop, TERMINATE, action)
