@@ -173,12 +173,13 @@ def test_visibility_equals_the_naive_reference(preset: str) -> None:
 def test_an_empty_world_sees_the_full_pyramid(preset: str) -> None:
     cfg = SMALL[preset]
     rng = np.random.default_rng(3)
-    n = 6
+    n = 12
     m = VoxelMap3D(cfg)
     m.allocate(n)
     rows = np.arange(n)
     m.clear(rows, np.zeros((n, 4)))
     poses = random_poses(rng, cfg, m.origin_m[0], n)
+    poses[6:, 2] = [0.0, math.pi / 2, math.pi, -math.pi / 2, math.pi / 4, -3 * math.pi / 4]  # the search box's cases
     m.integrate(rows, poses)
     for k in range(n):
         margin = pyramid_margin(cfg, camera_of(cfg, poses[k]), poses[k, 2], centres(cfg, m.origin_m[k]))

@@ -32,7 +32,9 @@ and the end voxel never block (the drone's voxel may hold the wall beside it; an
 is seen, its face is what the camera sees). Ties: a centre exactly on a pyramid plane or the range sphere
 counts as inside; a segment through a voxel edge or corner exactly takes one of the voxels around it.
 Both have measure zero for real poses; the tests allow them (and the reference's own sampling misses).
-Voxels already seen are skipped, so a map costs less as it fills. One numba kernel updates every robot.
+The candidates are the voxels in the box around the pyramid's horizontal sector (radius ``vision_range_m``,
+``yaw +- hfov / 2``) and its height reach (``+- range sin(vfov / 2)``); voxels already seen are skipped, so
+a map costs less as it fills. One numba kernel updates every robot.
 
 **Storage.** The seed's map grows as the drone explores; here every robot owns a fixed array of
 ``extent_xy_m`` x ``z_range_m`` (``cells[i, iz, iy, ix]``, row = y, voxel (ix, iy, iz) covering

@@ -110,6 +110,29 @@ def _clear_line(
     return True
 
 
+@nb.njit(cache=True)
+def _sector_box(yaw: float, half: float, radius: float) -> tuple[float, float, float, float]:
+    """(x0, y0, x1, y1) bounding the circular sector of ``radius`` between headings ``yaw`` -+ ``half`` (< pi)
+    with its apex at the origin: the apex, the arc's ends and the axis points on the arc."""
+    a0, a1 = yaw - half, yaw + half
+    x0 = min(0.0, radius * math.cos(a0), radius * math.cos(a1))
+    x1 = max(0.0, radius * math.cos(a0), radius * math.cos(a1))
+    y0 = min(0.0, radius * math.sin(a0), radius * math.sin(a1))
+    y1 = max(0.0, radius * math.sin(a0), radius * math.sin(a1))
+    for k in range(4):  # the axis directions 0, pi / 2, pi, 3 pi / 2 inside the arc reach the radius
+        d = (k * 0.5 * math.pi - yaw + math.pi) % (2.0 * math.pi) - math.pi
+        if abs(d) <= half:
+            if k == 0:
+                x1 = radius
+            elif k == 1:
+                y1 = radius
+            elif k == 2:
+                x0 = -radius
+            else:
+                y0 = -radius
+    return x0, y0, x1, y1
+
+
 @batch_kernel("rows", min_parallel=8)
 def integrate_views(
     cells: NDArray[np.uint16],
@@ -143,6 +166,7 @@ def integrate_views(
     """
     nz, ny, nx = cells.shape[1], cells.shape[2], cells.shape[3]
     r2 = vision_range * vision_range
+    half_h, half_v = math.atan(tan_h), math.atan(tan_v)
     with_depth = depth.shape[0] > 0
     for k in nb.prange(rows.shape[0]):
         i = rows[k]
@@ -168,15 +192,11 @@ def integrate_views(
                 if 0 <= qx < nx and 0 <= qy < ny and 0 <= qz < nz:
                     _bump(g, qz, qy, qx, OBSTACLE, thr, cnt)
         px, py, pz = (cx - ox) / cell_xy, (cy - oy) / cell_xy, (cz - oz) / cell_z  # camera [voxels]
-        x_lo, x_hi = (
-            max(math.floor(px - vision_range / cell_xy), 0),
-            min(math.floor(px + vision_range / cell_xy), nx - 1),
-        )
-        y_lo, y_hi = (
-            max(math.floor(py - vision_range / cell_xy), 0),
-            min(math.floor(py + vision_range / cell_xy), ny - 1),
-        )
-        z_lo, z_hi = max(math.floor(pz - vision_range / cell_z), 0), min(math.floor(pz + vision_range / cell_z), nz - 1)
+        ex0, ey0, ex1, ey1 = _sector_box(yaw, half_h, vision_range)  # the pyramid's horizontal footprint [m]
+        x_lo, x_hi = max(math.floor(px + ex0 / cell_xy), 0), min(math.floor(px + ex1 / cell_xy), nx - 1)
+        y_lo, y_hi = max(math.floor(py + ey0 / cell_xy), 0), min(math.floor(py + ey1 / cell_xy), ny - 1)
+        reach_z = vision_range * math.sin(half_v)  # |up| <= R sin(vfov / 2) inside the pyramid and range
+        z_lo, z_hi = max(math.floor(pz - reach_z / cell_z), 0), min(math.floor(pz + reach_z / cell_z), nz - 1)
         thr_v, thr_o = thr[VISIBLE], thr[OBSTACLE]
         for iz in range(z_lo, z_hi + 1):
             up = oz + (iz + 0.5) * cell_z - cz
