@@ -26,14 +26,17 @@ threshold), ``manoeuvre`` -0.05 for a rotation, ascend or descend. Terminating o
 is correct wherever the drone is (the code's).
 
 ## Starting State
-A world id uniform over ``world.worlds`` (``world.family``: ``floorplan``, seed 001's generated office
-plans; ``office`` and ``maze`` once :mod:`navrl.worlds.waypoint_scenes` lands), a start at the centre of
-a voxel of the world's largest free region at ``start_height_m`` (1.6 m: the 1.625 m voxel level),
-yaw uniform, and the first waypoint (:mod:`navrl.tasks.waypoints`: invalid with probability
-``invalid_prob`` = 0.1, else valid; validity is decided by the voxel rule there, also for given
-waypoints). ``reset(options={"world": id, "start": (x, y, yaw), "goal": (x, y)})`` fixes any of them
-(a start whose body collides at the start height is refused naming its row; a non-finite one is refused
-by the core naming the option).
+A world id uniform over ``world.worlds`` of ``world.family``: ``office`` (default; seed 004's Viktoria room,
+:func:`~navrl.worlds.waypoint_scenes.viktoria_office`, world id k = variant ``world.seed + k``; training
+flies variants 0-63, the sets other ones), ``maze`` (:func:`~navrl.worlds.waypoint_scenes.generate_maze`) or
+``floorplan`` (seed 001's generated office plans). The start is the centre of a voxel of the world's
+largest free region at the family's start height (``start_height_m``: office 1.125 m, under the monitors'
+1.2 m tops and over desks and chairs; maze 1.125 m; floorplan 1.625 m), yaw uniform; then the first
+waypoint (:mod:`navrl.tasks.waypoints`: invalid with probability ``invalid_prob`` = 0.1, else valid;
+validity is decided by the voxel rule there, also for given waypoints).
+``reset(options={"world": id, "start": (x, y, yaw), "goal": (x, y)})`` fixes any of them (a start whose body
+collides at the start height is refused naming its row; a non-finite goal is refused by the core naming
+the option ``goal``).
 
 ## Episode End
 Terminated (outcomes, this priority): ``collision`` (the body cylinder, radius 0.25 m, half height 0.1 m,
