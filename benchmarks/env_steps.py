@@ -12,6 +12,10 @@ are noisy, ratios less so). Issue 2's targets at N = 1,024: >= 1,000,000 steps/s
 Issue 17's targets for ``navrl/UAVGoalNav-v0`` (quadrotor + controller, 4 physics substeps a step) at
 N = 1,024: >= 300,000 steps/s without the camera (``sensing="state"``), >= 15,000 with it
 (``--envs uav-goal-nav``: sensing state, O2, O1, preset paper, uniform random commands).
+Issue 18's target for ``navrl/WaypointNav3D-v0`` (64 x 64 depth to 10 m, six discrete moves): >= 15,000
+steps/s at N = 1,024 (``--envs waypoint-nav-3d``: the office (default) and maze families, uniform random
+actions, so rows collide, terminate and draw new waypoints often; each row also gives the CPU time per
+step, which a busy machine changes less than the wall clock).
 """
 
 from __future__ import annotations
@@ -57,7 +61,7 @@ def main() -> None:
         "--envs",
         nargs="+",
         default=["rough-terrain", "lidar-nav", "indoor-explore", "uav-goal-nav"],
-        choices=["rough-terrain", "lidar-nav", "indoor-explore", "uav-goal-nav"],
+        choices=["rough-terrain", "lidar-nav", "indoor-explore", "uav-goal-nav", "waypoint-explore", "waypoint-nav-3d"],
     )
     args = parser.parse_args()
 
@@ -132,6 +136,60 @@ def main() -> None:
             }
         )
         print(f"UAVGoalNav {sensing:15s} N={n:5d}: {sps:12,.0f} steps/s  ({sps / reference:.3f} x reference)")
+    # navrl/WaypointExplore-v0 (issue 18): naive navigator, validation toy mazes and the office; one step is one
+    # waypoint; target >= 2,000 waypoints/s at N = 256. Uniform offsets in the box (collisions reset rows) and
+    # sigma-20 random-walk offsets (drawn before timing, as all batches here: the few that collide reset rows)
+    if "waypoint-explore" in args.envs:
+        from navrl.envs.waypoint_explore import WaypointExploreEnv  # not registered yet: built directly
+        from navrl.planners.waypoint_explorers import RandomWalk, RandomWalkConfig
+
+        n = 256
+        for preset, policy in (
+            ("toys-val", "uniform"),
+            ("toys-val", "random-walk:20"),
+            ("office", "uniform"),
+            ("office", "random-walk:20"),
+        ):
+            env = WaypointExploreEnv(n, preset=preset, solved_cells=0)
+            walk, dummy = RandomWalk(RandomWalkConfig(sigma=20.0)), {"map": np.zeros((n, 1))}
+            if policy == "uniform":
+                sampler = lambda: rng.uniform(-10, 10, size=(n, 2)).astype(np.float32)  # noqa: E731
+            else:
+                sampler = lambda env=env, walk=walk: walk.act(dummy, env.planner_info())  # noqa: E731
+            sps = steps_per_second(env, n, args.seconds, sampler)
+            rows.append(
+                {
+                    "env": "navrl/WaypointExplore-v0",
+                    "preset": preset,
+                    "actions": policy,
+                    "num_envs": n,
+                    "waypoints_per_s": round(sps),
+                    "steps_per_s": round(sps),
+                    "ratio_to_reference": sps / reference,
+                }
+            )
+            print(f"WaypointExplore {preset:8s} {policy:15s} N={n:5d}: {sps:10,.0f} waypoints/s")
+    # navrl/WaypointNav3D-v0 (issue 18): 64 x 64 depth to 10 m; target >= 15,000 steps/s at N = 1,024
+    for family in ("office", "maze") if "waypoint-nav-3d" in args.envs else ():
+        n = 1024
+        env = navrl.make_vec("navrl/WaypointNav3D-v0", num_envs=n, world={"family": family})
+        cpu0 = time.process_time()
+        sps = steps_per_second(env, n, args.seconds, lambda n=n: rng.integers(6, size=n))
+        cpu = time.process_time() - cpu0
+        rows.append(
+            {
+                "env": "navrl/WaypointNav3D-v0",
+                "sensing": "depth",
+                "world": family,
+                "num_envs": n,
+                "steps_per_s": round(sps),
+                "ratio_to_reference": sps / reference,
+                "cpu_s_of_run": round(cpu, 2),
+                "numba_threads": int(os.environ.get("NUMBA_NUM_THREADS", os.cpu_count() or 1)),
+                "load_average_1min": os.getloadavg()[0],
+            }
+        )
+        print(f"WaypointNav3D {family:10s} N={n:5d}: {sps:12,.0f} steps/s  ({sps / reference:.3f} x reference)")
     atomic_write_json(
         args.out,
         {

@@ -43,6 +43,9 @@ PLANNERS: dict[str, PlannerEntry] = {
     # navrl/IndoorExplore-v0 (seed 001): Yamauchi's frontier exploration on the drone's own map, and random primitives
     "frontier": PlannerEntry("navrl.planners.frontier:FrontierExplorer", "O1"),
     "random-explorer": PlannerEntry("navrl.planners.frontier:RandomExplorer", "O1"),
+    # navrl/WaypointExplore-v0 (seed 004): its random walk (random-walk:SIGMA, a variance) and a frontier planner
+    "random-walk": PlannerEntry("navrl.planners.waypoint_explorers:RandomWalk", "map", arg="sigma", default_arg=20),
+    "waypoint-frontier": PlannerEntry("navrl.planners.waypoint_explorers:FrontierPlanner", "map"),
     # navrl/WaypointNav3D-v0 (seed 004): privileged A* on the true voxel grid, and the depth-only reactive navigator
     "waypoint-a-star": PlannerEntry("navrl.planners.waypoint_baselines:WaypointAStar", "depth"),
     "waypoint-reactive": PlannerEntry("navrl.planners.waypoint_baselines:ReactiveNavigator", "depth"),
