@@ -155,7 +155,7 @@ def main() -> None:
             if policy == "uniform":
                 sampler = lambda: rng.uniform(-10, 10, size=(n, 2)).astype(np.float32)  # noqa: E731
             else:
-                sampler = lambda env=env, walk=walk: walk.act(dummy, env.planner_info())  # noqa: E731
+                sampler = lambda env=env, walk=walk, dummy=dummy: walk.act(dummy, env.planner_info())  # noqa: E731
             sps = steps_per_second(env, n, args.seconds, sampler)
             rows.append(
                 {

@@ -1,4 +1,4 @@
-"""``navrl/WaypointExplore-v0``: a global planner picks waypoints that a navigator flies, to map a world (seed 004 §3.5).
+"""``navrl/WaypointExplore-v0``: a global planner picks waypoints a navigator flies, to map a world (seed 004 §3.5).
 
 Seed 004 splits UAV exploration in two: a global planner reads (a crop of) the drone's 3D voxel map
 and gives the next waypoint as an offset (dx, dy); a local navigator flies there while the map is

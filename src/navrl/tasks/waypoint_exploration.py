@@ -405,7 +405,7 @@ class WaypointVoxelMap(VoxelMap3D):
         self.obstacles = obstacles
         self.reach_m = config.vision_range_m + math.sqrt(2 * config.cell_xy_m**2 + config.cell_z_m**2)
         self._truth = np.zeros((0, 3))
-        """True occupied voxel centres of every world met so far, world w's at ``_first[w]`` (``_length[w]`` of them)."""
+        """True occupied voxel centres of every world met so far: world w's at ``_first[w]``, ``_length[w]`` of them."""
         self._first, self._length, self._used = np.zeros(0, np.int64), np.zeros(0, np.int64), 0
 
     def _include(self, env: ComposedEnv, slots: NDArray[np.int64], origin: NDArray[np.float64]) -> None:
