@@ -211,7 +211,7 @@ class ScaledDepth(DepthCamera):
 
     def read(self, env: ComposedEnv, rows: NDArray[np.int64] | None) -> NDArray[np.float32]:
         d = self.depth if rows is None else self.depth[rows]
-        return (d[:, None] * np.float32(1.0 / self.config.max_range_m)).astype(np.float32)
+        return np.multiply(d[:, None], np.float32(1.0 / self.config.max_range_m), dtype=np.float32)  # one pass
 
 
 class WaypointSensor(Sensor):
