@@ -26,6 +26,7 @@ SENSING_OF_ENV = {
     "navrl/LidarNav-v0": ("lidar-100", "lidar-100-to-10"),
     "navrl/IndoorExplore-v0": ("O1", "O2-filtered"),
     "navrl/WaypointNav3D-v0": ("depth",),
+    "navrl/WaypointExplore-v0": ("crop",),
 }
 """Sensing modes each planner is run with in the env it declares: flat and Dict observations, several widths."""
 STEPS = 12

@@ -153,3 +153,57 @@ def test_office_and_generated_run():
         for _ in range(3):
             env.step(np.full((3, 2), 1.0, np.float32))
         assert env.explored.max() > 0
+
+
+def _reference_update(m, env):
+    """The map along a leg the slow way (the env's first form): the true obstacles near the leg from a numpy
+    distance test, then one :meth:`VoxelMap3D.integrate` per 0.1 m navigation step."""
+    nav = env.robot
+    start, u, steps = nav.leg_start, nav.leg_dir, nav.leg_steps
+    moved = np.flatnonzero(steps > 0)
+    if m.obstacles == "near" and moved.size:
+        m._include(env, env.world[moved], m.origin_m[moved[0]])
+        ends = start + (steps * STEP_M)[:, None] * u
+        pts = []
+        for i in moved.tolist():
+            w = int(env.world[i])
+            p = m._truth[m._first[w] : m._first[w] + m._length[w]]
+            d = ends[i] - start[i]
+            t = np.clip(((p[:, :2] - start[i]) @ d) / max(d @ d, 1e-300), 0.0, 1.0) if d @ d > 0 else 0.0
+            e = p - np.column_stack([start[i] + np.outer(t, d) if d @ d > 0 else np.tile(start[i], (len(p), 1)),
+                                     np.full(len(p), env.worlds.flight_z_m)])  # fmt: skip
+            pts.append(p[(e**2).sum(1) <= m.reach_m**2])
+        arr = np.full((len(moved), max(len(q) for q in pts), 3), np.nan)
+        for k, q in enumerate(pts):
+            arr[k, : len(q)] = q
+        for _ in range(m.config.threshold_obstacle):
+            m.add_detections("obstacle", moved, arr)
+    pose = m._env_pose(env).copy()
+    for j in range(1, int(steps.max(initial=0)) + 1):
+        rows = np.flatnonzero(steps >= j)
+        pose[rows, :2] = start[rows] + (j * STEP_M) * u[rows]
+        m.integrate(rows, pose)
+
+
+@pytest.mark.parametrize("preset", ["toys-val", "office"])
+def test_one_kernel_per_leg_equals_one_update_per_step(preset):
+    """The map after every waypoint equals the per-step reference (bit for bit), random legs, some collide."""
+    fast, slow = _env(4, preset=preset), _env(4, preset=preset)
+    slow.map.update = lambda env, m=slow.map: _reference_update(m, env)
+    for e in (fast, slow):
+        e.reset(seed=5)
+    rng = np.random.default_rng(1)
+    for _ in range(6):
+        a = rng.uniform(-4.0, 4.0, (4, 2)).astype(np.float32)
+        fast.step(a)
+        slow.step(a)
+        np.testing.assert_array_equal(fast.map.cells, slow.map.cells)
+        np.testing.assert_array_equal(fast.map.counts, slow.map.counts)
+        np.testing.assert_array_equal(fast.pose, slow.pose)
+
+
+def test_sensing_is_the_crop():
+    env = WaypointExploreEnv(1, sensing="crop")
+    assert env.config.sensing == "crop" and "map" in env.single_observation_space.spaces
+    with pytest.raises(ValueError, match="sensing"):
+        WaypointExploreEnv(1, sensing="depth")

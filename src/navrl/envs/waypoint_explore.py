@@ -19,6 +19,7 @@ frame from the drone's position. The seed's is unbounded; here it is a box of ``
 voxel, north up (row 0 is +y), channels visible (seen), visited, occupied for each of L layers (0 the
 lowest); a voxel in none of them (unknown) is all-zero. Mazes: L = 1 (the flight layer), C = 25 (the
 code's 24 x 24 x 1, made odd so the drone sits in the middle); office: L = 3, C = 33 (code: 32 x 32 x 3).
+``sensing="crop"`` names it (the only observation; any other value raises ``ValueError``).
 
 ## Navigator
 ``navigator="naive"`` (the seed code's): a straight line in 0.1 m steps, ``floor(|d| / 0.1)`` of them;
@@ -56,7 +57,8 @@ seen: the code's 3,000 in the mazes; 0 disables it, the office default). Truncat
 ``max_episode_steps`` = 128 waypoints (code).
 
 ## Arguments
-``gymnasium.make("navrl/WaypointExplore-v0", preset="toys-val", ...)``: ``preset`` (:data:`PRESETS`:
+``gymnasium.make("navrl/WaypointExplore-v0", preset="toys-val", ...)``: ``sensing`` (``"crop"``, the only
+one), ``preset`` (:data:`PRESETS`:
 ``toys`` (training layouts), ``toys-val``, ``generated`` (1,000 generated mazes), ``office``,
 ``office-variants``), then every field of :class:`WaypointExploreConfig` as a keyword (nested configs as
 dicts), or ``config=`` a whole one.
@@ -99,6 +101,9 @@ from navrl.tasks import waypoint_exploration as wx
 from navrl.worlds.waypoint_scenes import MAZE_FLIGHT_HEIGHT_M, TOY_MAZES_VAL
 
 NAVIGATORS = ("naive", "policy")
+SENSING = ("crop",)
+"""Observation modes: ``"crop"``, the map crop (the only one; accepted so ``make_vec(..., sensing=...)`` works
+as for the other envs)."""
 TERMS = ("explore", "collision")
 CROP_STATES = ("visible", "visited", "occupied")
 PRESETS: dict[str, dict[str, Any]] = {
@@ -193,6 +198,11 @@ class WaypointExploreConfig:
         return DEFAULTS[self.world.family][2] if self.solved_cells is None else self.solved_cells
 
     @property
+    def sensing(self) -> str:
+        """The observation mode (:data:`SENSING`): always ``"crop"``."""
+        return "crop"
+
+    @property
     def voxel_map(self) -> VoxelMapConfig:
         """The map in use (``map`` or the family's default)."""
         if self.map is not None:
@@ -260,12 +270,15 @@ class WaypointExploreEnv(ComposedEnv):
         self,
         num_envs: int = 1,
         *,
+        sensing: str | None = None,
         preset: str | None = None,
         config: WaypointExploreConfig | dict[str, Any] | None = None,
         max_episode_steps: int = 128,
         render_mode: str | None = None,
         **fields: Any,
     ) -> None:
+        if sensing is not None:
+            check_choice("WaypointExploreEnv sensing", sensing, SENSING)
         cfg = explore_config(preset, config, **fields)
         super().__init__(num_envs, cfg, recipe(cfg), max_episode_steps, render_mode)
         self.map: wx.WaypointVoxelMap = self.maps["voxel_map"]  # type: ignore[assignment]
@@ -319,4 +332,12 @@ def make_single(**kwargs: Any) -> SingleEnv:
     return SingleEnv(WaypointExploreEnv(num_envs=1, **kwargs))
 
 
-__all__ = ["PRESETS", "WaypointExploreConfig", "WaypointExploreEnv", "explore_config", "make_single", "maze_map"]
+__all__ = [
+    "PRESETS",
+    "SENSING",
+    "WaypointExploreConfig",
+    "WaypointExploreEnv",
+    "explore_config",
+    "make_single",
+    "maze_map",
+]

@@ -61,6 +61,15 @@ def _bump(
 
 
 @nb.njit(cache=True)
+def detect_voxel(
+    g: NDArray[np.uint16], iz: int, iy: int, ix: int, k: int, thr: NDArray[np.int64], cnt: NDArray[np.int64]
+) -> bool:
+    """Kernel-level entry point (call it from numba): one detection of state ``k`` in voxel (ix, iy, iz) of one
+    robot's map ``g`` with counts ``cnt``; True when it made the voxel state k (counters stop at threshold)."""
+    return _bump(g, iz, iy, ix, k, thr, cnt)
+
+
+@nb.njit(cache=True)
 def _clear_line(
     g: NDArray[np.uint16], px: float, py: float, pz: float, ix: int, iy: int, iz: int, thr_obstacle: int
 ) -> bool:
@@ -133,6 +142,56 @@ def _sector_box(yaw: float, half: float, radius: float) -> tuple[float, float, f
     return x0, y0, x1, y1
 
 
+@nb.njit(cache=True)
+def see_from(
+    g: NDArray[np.uint16],
+    cnt: NDArray[np.int64],
+    ox: float,
+    oy: float,
+    oz: float,
+    cell_xy: float,
+    cell_z: float,
+    thr: NDArray[np.int64],
+    cx: float,
+    cy: float,
+    cz: float,
+    yaw: float,
+    tan_h: float,
+    tan_v: float,
+    vision_range: float,
+) -> None:
+    """One *visible* detection in every voxel of one robot's map ``g`` (Z, Y, X) (counts ``cnt``, origin
+    (ox, oy, oz)) that a camera at world (cx, cy, cz), level along ``yaw``, sees (:func:`integrate_views`'s
+    rule). The kernel-level entry point for callers that integrate many views of a robot in one kernel."""
+    nz, ny, nx = g.shape
+    r2 = vision_range * vision_range
+    half_h, half_v = math.atan(tan_h), math.atan(tan_v)
+    cos_y, sin_y = math.cos(yaw), math.sin(yaw)
+    px, py, pz = (cx - ox) / cell_xy, (cy - oy) / cell_xy, (cz - oz) / cell_z  # camera [voxels]
+    ex0, ey0, ex1, ey1 = _sector_box(yaw, half_h, vision_range)  # the pyramid's horizontal footprint [m]
+    x_lo, x_hi = max(math.floor(px + ex0 / cell_xy), 0), min(math.floor(px + ex1 / cell_xy), nx - 1)
+    y_lo, y_hi = max(math.floor(py + ey0 / cell_xy), 0), min(math.floor(py + ey1 / cell_xy), ny - 1)
+    reach_z = vision_range * math.sin(half_v)  # |up| <= R sin(vfov / 2) inside the pyramid and range
+    z_lo, z_hi = max(math.floor(pz - reach_z / cell_z), 0), min(math.floor(pz + reach_z / cell_z), nz - 1)
+    thr_v, thr_o = thr[VISIBLE], thr[OBSTACLE]
+    for iz in range(z_lo, z_hi + 1):
+        up = oz + (iz + 0.5) * cell_z - cz
+        for iy in range(y_lo, y_hi + 1):
+            ry = oy + (iy + 0.5) * cell_xy - cy
+            for ix in range(x_lo, x_hi + 1):
+                if (int(g[iz, iy, ix]) & 15) == thr_v:
+                    continue  # seen already: nothing changes
+                rx = ox + (ix + 0.5) * cell_xy - cx
+                f = rx * cos_y + ry * sin_y
+                if f <= 0.0:
+                    continue
+                left = ry * cos_y - rx * sin_y
+                if abs(left) > f * tan_h or abs(up) > f * tan_v or rx * rx + ry * ry + up * up > r2:
+                    continue
+                if _clear_line(g, px, py, pz, ix, iy, iz, thr_o):
+                    _bump(g, iz, iy, ix, VISIBLE, thr, cnt)
+
+
 @batch_kernel("rows", min_parallel=8)
 def integrate_views(
     cells: NDArray[np.uint16],
@@ -165,8 +224,6 @@ def integrate_views(
     :func:`_clear_line` holds. ``origin[i]`` is the world (x, y, z) of voxel [0, 0, 0]'s corner.
     """
     nz, ny, nx = cells.shape[1], cells.shape[2], cells.shape[3]
-    r2 = vision_range * vision_range
-    half_h, half_v = math.atan(tan_h), math.atan(tan_v)
     with_depth = depth.shape[0] > 0
     for k in nb.prange(rows.shape[0]):
         i = rows[k]
@@ -191,29 +248,7 @@ def integrate_views(
                 qz = math.floor((cz + db * pix_up[p] - oz) / cell_z)
                 if 0 <= qx < nx and 0 <= qy < ny and 0 <= qz < nz:
                     _bump(g, qz, qy, qx, OBSTACLE, thr, cnt)
-        px, py, pz = (cx - ox) / cell_xy, (cy - oy) / cell_xy, (cz - oz) / cell_z  # camera [voxels]
-        ex0, ey0, ex1, ey1 = _sector_box(yaw, half_h, vision_range)  # the pyramid's horizontal footprint [m]
-        x_lo, x_hi = max(math.floor(px + ex0 / cell_xy), 0), min(math.floor(px + ex1 / cell_xy), nx - 1)
-        y_lo, y_hi = max(math.floor(py + ey0 / cell_xy), 0), min(math.floor(py + ey1 / cell_xy), ny - 1)
-        reach_z = vision_range * math.sin(half_v)  # |up| <= R sin(vfov / 2) inside the pyramid and range
-        z_lo, z_hi = max(math.floor(pz - reach_z / cell_z), 0), min(math.floor(pz + reach_z / cell_z), nz - 1)
-        thr_v, thr_o = thr[VISIBLE], thr[OBSTACLE]
-        for iz in range(z_lo, z_hi + 1):
-            up = oz + (iz + 0.5) * cell_z - cz
-            for iy in range(y_lo, y_hi + 1):
-                ry = oy + (iy + 0.5) * cell_xy - cy
-                for ix in range(x_lo, x_hi + 1):
-                    if (int(g[iz, iy, ix]) & 15) == thr_v:
-                        continue  # seen already: nothing changes
-                    rx = ox + (ix + 0.5) * cell_xy - cx
-                    f = rx * cos_y + ry * sin_y
-                    if f <= 0.0:
-                        continue
-                    left = ry * cos_y - rx * sin_y
-                    if abs(left) > f * tan_h or abs(up) > f * tan_v or rx * rx + ry * ry + up * up > r2:
-                        continue
-                    if _clear_line(g, px, py, pz, ix, iy, iz, thr_o):
-                        _bump(g, iz, iy, ix, VISIBLE, thr, cnt)
+        see_from(g, cnt, ox, oy, oz, cell_xy, cell_z, thr, cx, cy, cz, yaw, tan_h, tan_v, vision_range)
 
 
 @batch_kernel("rows", min_parallel=64)

@@ -31,15 +31,14 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import gymnasium as gym
-import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.composed import ComposedEnv, Monitor, Opts, Robot, Spawner, WorldSource, rejection_sample
 from navrl.core.config import check_choice, check_nested, check_range
-from navrl.core.kernels import batch_kernel
 from navrl.core.terms import TaskState
 from navrl.mapping.voxel3d import VoxelMap3D, VoxelMapConfig
+from navrl.tasks.waypoint_kernels import STEP_M, discs_free, fly_legs, integrate_legs, reveal_near
 from navrl.worlds.floorplan import FloorPlan
 from navrl.worlds.waypoint_scenes import (
     TOY_MAZES,
@@ -51,8 +50,6 @@ from navrl.worlds.waypoint_scenes import (
     viktoria_office,
 )
 
-STEP_M = 0.1
-"""Length of one navigation step of the naive navigator [m] (code: ``step_length=0.1``)."""
 FAMILIES = ("maze", "office")
 MAX_GENERATED = 2000
 
@@ -95,97 +92,6 @@ class WaypointWorldConfig:
     def count(self) -> int:
         """World ids new episodes draw from: [0, count)."""
         return len(self.toy_mazes) + self.generated_mazes if self.family == "maze" else len(self.office_variants)
-
-
-# ----------------------------------------------------------------------------- kernels
-@nb.njit(cache=True)
-def _disc_blocked(blocked: NDArray[np.bool_], x0: float, y0: float, c: float, px: float, py: float, r: float) -> bool:
-    """Whether a disc of radius ``r`` at (px, py) touches a blocked render cell or leaves the grid."""
-    ny, nx = blocked.shape
-    for iy in range(math.floor((py - r - y0) / c), math.floor((py + r - y0) / c) + 1):
-        for ix in range(math.floor((px - r - x0) / c), math.floor((px + r - x0) / c) + 1):
-            dx = max(max(x0 + ix * c - px, 0.0), px - (x0 + (ix + 1) * c))
-            dy = max(max(y0 + iy * c - py, 0.0), py - (y0 + (iy + 1) * c))
-            if dx * dx + dy * dy > r * r:
-                continue
-            if ix < 0 or iy < 0 or ix >= nx or iy >= ny or blocked[iy, ix]:
-                return True
-    return False
-
-
-@batch_kernel("sx", min_parallel=64)
-def fly_legs(
-    blocked: NDArray[np.bool_],
-    x0: float,
-    y0: float,
-    c: float,
-    world: NDArray[np.int64],
-    sx: NDArray[np.float64],
-    sy: NDArray[np.float64],
-    ux: NDArray[np.float64],
-    uy: NDArray[np.float64],
-    n: NDArray[np.int64],
-    r: float,
-    steps: NDArray[np.int64],
-    hit: NDArray[np.bool_],
-) -> None:
-    """Row k flies from (sx, sy) along unit (ux, uy) in ``n[k]`` steps of :data:`STEP_M`: ``steps[k]`` are taken
-    before the first step whose disc is blocked (``hit[k]``), or all of them."""
-    for k in nb.prange(len(sx)):
-        steps[k], hit[k] = n[k], False
-        for j in range(1, n[k] + 1):
-            if _disc_blocked(blocked[world[k]], x0, y0, c, sx[k] + j * STEP_M * ux[k], sy[k] + j * STEP_M * uy[k], r):
-                steps[k], hit[k] = j - 1, True
-                break
-
-
-@batch_kernel("x", min_parallel=256)
-def discs_free(
-    blocked: NDArray[np.bool_],
-    x0: float,
-    y0: float,
-    c: float,
-    world: NDArray[np.int64],
-    x: NDArray[np.float64],
-    y: NDArray[np.float64],
-    r: float,
-    out: NDArray[np.bool_],
-) -> None:
-    """``out[k]``: the disc of radius ``r`` at (x[k], y[k]) on ``blocked[world[k]]`` touches nothing blocked."""
-    for k in nb.prange(len(x)):
-        out[k] = not _disc_blocked(blocked[world[k]], x0, y0, c, x[k], y[k], r)
-
-
-@nb.njit(cache=True)
-def _near_points(
-    truth: NDArray[np.float64],
-    first: NDArray[np.int64],
-    length: NDArray[np.int64],
-    world: NDArray[np.int64],
-    ax: NDArray[np.float64],
-    ay: NDArray[np.float64],
-    bx: NDArray[np.float64],
-    by: NDArray[np.float64],
-    z: float,
-    reach: float,
-    out: NDArray[np.float64],
-) -> NDArray[np.int64]:
-    """Into ``out[k]``: the occupied voxel centres of world w = ``world[k]`` (``truth[first[w] : first[w] +
-    length[w]]``) within ``reach`` of segment k at height
-    ``z`` (the rest NaN); returns the count per row. ``out`` may be (R, 0, 3) to count only."""
-    count = np.zeros(len(ax), np.int64)
-    for k in range(len(ax)):
-        dx, dy = bx[k] - ax[k], by[k] - ay[k]
-        ll = dx * dx + dy * dy
-        for p in range(first[world[k]], first[world[k]] + length[world[k]]):
-            px, py, pz = truth[p, 0], truth[p, 1], truth[p, 2]
-            t = 0.0 if ll == 0.0 else min(max(((px - ax[k]) * dx + (py - ay[k]) * dy) / ll, 0.0), 1.0)
-            ex, ey, ez = px - ax[k] - t * dx, py - ay[k] - t * dy, pz - z
-            if ex * ex + ey * ey + ez * ez <= reach * reach:
-                if count[k] < out.shape[1]:
-                    out[k, count[k], 0], out[k, count[k], 1], out[k, count[k], 2] = px, py, pz
-                count[k] += 1
-    return count
 
 
 # ----------------------------------------------------------------------------- worlds
@@ -425,40 +331,47 @@ class WaypointVoxelMap(VoxelMap3D):
     def _reveal(
         self, env: ComposedEnv, rows: NDArray[np.int64], a: NDArray[np.float64], b: NDArray[np.float64]
     ) -> None:
-        """Obstacle detections (``threshold_obstacle`` each) of the true occupied voxels near segments a -> b."""
+        """Obstacle detections (``threshold_obstacle`` each) of the true occupied voxels near segments
+        ``a[i]`` -> ``b[i]`` (N, 2) of robots ``rows``."""
         if rows.size == 0:
             return
         w: Any = env.worlds
-        slots = np.ascontiguousarray(env.world[rows], np.int64)
-        self._include(env, slots, self.origin_m[rows[0]])
+        world = np.ascontiguousarray(env.world, np.int64)
+        self._include(env, world[rows], self.origin_m[rows[0]])
+        c = self.config
         reach = np.inf if self.obstacles == "all" else self.reach_m
-        args = (self._truth, self._first, self._length, slots, np.ascontiguousarray(a[:, 0]),
-                np.ascontiguousarray(a[:, 1]), np.ascontiguousarray(b[:, 0]), np.ascontiguousarray(b[:, 1]),
-                float(w.flight_z_m), float(reach))  # fmt: skip
-        count = _near_points(*args, np.zeros((len(rows), 0, 3)))
-        pts = np.full((len(rows), int(count.max()), 3), np.nan)
-        _near_points(*args, pts)
-        for _ in range(self.config.threshold_obstacle):
-            self.add_detections("obstacle", rows, pts)
+        reveal_near(self._truth, self._first, self._length, world, rows, np.ascontiguousarray(a, np.float64),
+                    np.ascontiguousarray(b, np.float64), float(w.flight_z_m), float(reach), c.threshold_obstacle,
+                    self.cells, self.origin_m, c.cell_xy_m, c.cell_z_m, self._thr, self.counts)  # fmt: skip
 
     def reset(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
         rows = np.asarray(rows, np.int64)
         pose = self._env_pose(env)
         self.clear(rows, pose)
-        self._reveal(env, rows, pose[rows, :2], pose[rows, :2])
+        self._reveal(env, rows, pose[:, :2], pose[:, :2])
         self.integrate(rows, pose)
 
     def update(self, env: ComposedEnv) -> None:
+        """Every navigation step of every robot's last leg, in one kernel call (:func:`integrate_legs`);
+        :attr:`newly_seen` holds the voxels the whole leg made visible."""
         nav: Any = env.robot
         start, u, steps = nav.leg_start, nav.leg_dir, nav.leg_steps
         moved = np.flatnonzero(steps > 0)
+        self.newly_seen[:] = 0
+        if moved.size == 0:
+            return
+        pose = self._env_pose(env)  # the legs' ends (the navigator has moved): the map's bounds hold there
+        self.check_inside(moved, pose)
         if self.obstacles == "near":
-            self._reveal(env, moved, start[moved], start[moved] + (steps[moved] * STEP_M)[:, None] * u[moved])
-        pose = self._env_pose(env).copy()
-        for j in range(1, int(steps.max(initial=0)) + 1):
-            rows = np.flatnonzero(steps >= j)
-            pose[rows, :2] = start[rows] + (j * STEP_M) * u[rows]
-            self.integrate(rows, pose)
+            self._reveal(env, moved, start, start + (steps * STEP_M)[:, None] * u)
+        c = self.config
+        before = self.seen.copy()
+        view = c.camera_forward_m, math.tan(0.5 * c.hfov_rad), math.tan(0.5 * c.vfov_rad), c.vision_range_m
+        legs = np.ascontiguousarray(start), np.ascontiguousarray(u), np.ascontiguousarray(steps, np.int64)
+        facing = np.ascontiguousarray(pose[:, 2]), np.ascontiguousarray(pose[:, 3])
+        integrate_legs(self.cells, self.origin_m, c.cell_xy_m, c.cell_z_m, self._thr, moved, *legs, *facing, *view,
+                       self.counts)  # fmt: skip
+        self.newly_seen[:] = self.seen - before
 
     def known(self, env: ComposedEnv) -> NDArray[np.float64]:
         """(N,) seen volume [m^3]: visible voxels times the voxel volume."""
