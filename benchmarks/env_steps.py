@@ -14,8 +14,8 @@ N = 1,024: >= 300,000 steps/s without the camera (``sensing="state"``), >= 15,00
 (``--envs uav-goal-nav``: sensing state, O2, O1, preset paper, uniform random commands).
 Issue 18's target for ``navrl/WaypointNav3D-v0`` (64 x 64 depth to 10 m, six discrete moves): >= 15,000
 steps/s at N = 1,024 (``--envs waypoint-nav-3d``: the office (default) and maze families, uniform random
-actions, so rows collide, terminate and draw new waypoints often; each row also gives the CPU time per
-step, which a busy machine changes less than the wall clock).
+actions, so rows collide, terminate and draw new waypoints often; each row also gives steps per CPU second
+over 20 steps, which a busy machine changes less than the wall clock, and the load average).
 """
 
 from __future__ import annotations
@@ -173,9 +173,12 @@ def main() -> None:
     for family in ("office", "maze") if "waypoint-nav-3d" in args.envs else ():
         n = 1024
         env = navrl.make_vec("navrl/WaypointNav3D-v0", num_envs=n, world={"family": family})
-        cpu0 = time.process_time()
         sps = steps_per_second(env, n, args.seconds, lambda n=n: rng.integers(6, size=n))
-        cpu = time.process_time() - cpu0
+        batches = [rng.integers(6, size=n) for _ in range(20)]
+        cpu0 = time.process_time()
+        for a in batches:  # CPU seconds per step: what a busy machine changes least (with one numba thread)
+            env.step(a)
+        per_cpu_s = len(batches) * n / (time.process_time() - cpu0)
         rows.append(
             {
                 "env": "navrl/WaypointNav3D-v0",
@@ -183,13 +186,14 @@ def main() -> None:
                 "world": family,
                 "num_envs": n,
                 "steps_per_s": round(sps),
+                "steps_per_cpu_s": round(per_cpu_s),
                 "ratio_to_reference": sps / reference,
-                "cpu_s_of_run": round(cpu, 2),
                 "numba_threads": int(os.environ.get("NUMBA_NUM_THREADS", os.cpu_count() or 1)),
                 "load_average_1min": os.getloadavg()[0],
             }
         )
-        print(f"WaypointNav3D {family:10s} N={n:5d}: {sps:12,.0f} steps/s  ({sps / reference:.3f} x reference)")
+        print(f"WaypointNav3D {family:10s} N={n:5d}: {sps:12,.0f} steps/s  ({sps / reference:.3f} x reference), "
+              f"{per_cpu_s:,.0f} steps per CPU second")  # fmt: skip
     atomic_write_json(
         args.out,
         {
