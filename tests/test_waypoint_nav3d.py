@@ -257,3 +257,15 @@ def test_the_sets_regenerate_byte_for_byte_and_replay(name: str) -> None:
     assert not env.worlds.collides(env, env.pose[:, 0], env.pose[:, 1]).any()
     seeds = {DEFINITIONS[s].world_seed for s in SETS}
     assert len(seeds) == 2 and 0 not in seeds  # training flies variants 0-63 (world seed 0)
+
+
+def test_rows_that_did_not_move_keep_their_image_and_it_is_the_rendered_one() -> None:
+    env = make(8)
+    env.reset(seed=2)
+    rng = np.random.default_rng(0)
+    camera = env.sensors[0]
+    for _ in range(6):
+        env.step(rng.choice([TERMINATE, TERMINATE, FORWARD, LEFT, UP], size=8))
+        kept = camera.depth.copy()
+        camera.render(env, np.arange(8))  # every row afresh
+        np.testing.assert_array_equal(camera.depth, kept)

@@ -203,7 +203,15 @@ class WaypointNav3DConfig:
 
 # ---------------------------------------------------------------------- sensors of this recipe
 class ScaledDepth(DepthCamera):
-    """The depth camera's image divided by its range: ``Box(0, 1, (1, H, W), float32)``."""
+    """The depth camera's image divided by its range: ``Box(0, 1, (1, H, W), float32)``.
+
+    After a step it renders only the rows whose pose or height changed (a terminate does not move the
+    drone): the same pose in the same world gives the same image, and new episodes render on reset."""
+
+    def update(self, env: ComposedEnv) -> None:
+        st = env.state
+        moved = (st.pose != self.pose[:, :3]).any(axis=1) | (st.z != self.pose[:, 3])
+        self.render(env, np.flatnonzero(moved))
 
     def space(self, env: ComposedEnv) -> gym.spaces.Box:
         c = self.config
