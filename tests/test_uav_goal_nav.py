@@ -186,7 +186,7 @@ def test_reward_terms_match_hand_computed_values_at_a_known_pose() -> None:
     assert terms["close_to_goal"] == pytest.approx(-0.004, abs=1e-9)
     assert terms["far_to_goal"] == pytest.approx(-0.004 * 0.5545997, abs=1e-9)
     assert terms["heading"] == pytest.approx(-0.0005 * 0.9272952, abs=1e-9)
-    assert terms["reached_goal"] == 0.0 and terms["collision"] == 0.0
+    assert terms["reached_goal"] == 0.0 and terms["collision"] == 0.0 and terms["progress"] == 0.0
     assert float(reward[0]) == pytest.approx(-0.0066820, abs=1e-6)
     obs: Any = env._observe()
     np.testing.assert_allclose(obs[0, 3:7], [3.0, 4.0, 0.0, 0.9272952], atol=1e-5)  # goal_body, heading_error
@@ -196,6 +196,20 @@ def test_reward_terms_match_hand_computed_values_at_a_known_pose() -> None:
     assert abs(float(env.reward_terms["heading"][0])) < 1e-9
     again: Any = env._observe()
     np.testing.assert_allclose(again[0, 3:7], [5.0, 0.0, 0.0, 0.0], atol=1e-5)
+
+
+def test_the_progress_shaping_pays_the_metres_come_closer() -> None:
+    env = make(1, preset="paper", sensing="state", progress_reward=2.0)
+    env.reset(seed=0, options={"start": (0.0, 0.0, 0.0), "goal": (5.0, 0.0)})
+    total, approach = 0.0, 0.0
+    for _ in range(40):
+        d0 = float(env.distance[0])
+        env.step(np.array([[1.0, 0.0, 0.0]], np.float32))
+        total += float(env.reward_terms["progress"][0])
+        approach += d0 - float(env.distance[0])
+    assert approach > 0.3  # the drone flew towards the goal
+    assert total == pytest.approx(2.0 * approach, rel=1e-6)
+    assert make(1, preset="paper", sensing="state").config.progress_reward == 0.0  # off by default: eq. 4.1 only
 
 
 def test_a_scripted_flight_around_the_cube_reaches_the_goal() -> None:

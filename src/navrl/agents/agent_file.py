@@ -65,7 +65,10 @@ CASE_SAMPLING = ("goal_distance_m", "start_max_tilt_deg", "centre_padding_m")
 """Env config fields that only shape how episodes draw starts and goals (a test set's cases fix them)."""
 WORLD_FIELDS = ("terrain", "world")
 """Env config sections that generate the worlds: a test set may run other worlds than training's."""
-REWARD_FIELDS = ("rings", "ring_spacing_m", "ring_alpha", "progress_scale", "shaping_weight")
+REWARD_FIELDS = (
+    "rings", "ring_spacing_m", "ring_alpha", "progress_scale", "shaping_weight",
+    "close_weight", "far_weight", "heading_weight", "close_std_m", "far_std_m",
+)  # fmt: skip
 """Reward-only env config fields whose names do not end in ``_reward`` or ``_penalty``."""
 
 

@@ -46,7 +46,10 @@ differs by < 1 mm). The seed gives no weights; ours keep the ordering success > 
 - ``far_to_goal``: w_fgt = 0.004 x (-tanh(d / 8.0)), the long-range pull;
 - ``heading``: w_ht = -0.0005 x |heading error| (rad);
 - ``reached_goal``: w_rg = 10 x 1 on the step that reaches the goal;
-- ``collision``: w_c = 10 x (-1) on the step that collides (or crashes: height out of 0.2-2.9 m).
+- ``collision``: w_c = 10 x (-1) on the step that collides (or crashes: height out of 0.2-2.9 m);
+- ``progress`` (not in eq. 4.1: navrl's labelled shaping variant, off by default): ``progress_reward``
+  x (d_prev - d), the metres come closer this step. A potential difference (Ng et al., 1999), so it
+  leaves the optimal policy unchanged and pays ``progress_reward`` x (d_start - d_end) per episode.
 
 Per step the dense terms cost at most 0.004 + 0.004 + 0.0005 pi = 0.0096, i.e. at most 9.6 over a
 whole 1,000-step episode, less than the collision penalty: staying aloft always beats crashing, and
@@ -135,7 +138,7 @@ PRESETS: dict[str, dict[str, Any]] = {
 CLASSES = SemanticClasses(len(SEMANTIC_CLASSES), WALL, FLOOR, CEILING, DOOR)
 FILTERED_CHANNELS = (WALL, FLOOR, CEILING, OBSTACLE_CLASS)
 """The classes of the filtered semantic channels: what the scene is made of."""
-TERMS = ("close_to_goal", "far_to_goal", "heading", "reached_goal", "collision")
+TERMS = ("close_to_goal", "far_to_goal", "heading", "reached_goal", "collision", "progress")
 VELOCITY_BOUND_MPS = 5.0
 """Bound of the observed body velocity [m/s] (commands reach 1.5 m/s)."""
 
@@ -184,6 +187,8 @@ class UAVGoalNavConfig:
     """w_rg: paid on reaching the goal, >= 0."""
     collision_penalty: float = 10.0
     """w_c: subtracted on a collision or crash, >= 0."""
+    progress_reward: float = 0.0
+    """Shaping, not in seed 001's eq. 4.1: paid per metre of approach to the goal [1/m], >= 0 (0: off)."""
     max_time_s: float = 16.0
     """Episodes are truncated after this simulated time [s] (seed 001: 16), > 0."""
 
@@ -208,7 +213,8 @@ class UAVGoalNavConfig:
         check_range(f"{name}.clearance_m", self.clearance_m, r, 2.0)
         for std in ("close_std_m", "far_std_m"):
             check_range(f"{name}.{std}", getattr(self, std), 0.0, 1000.0, low_open=True)
-        for weight in ("close_weight", "far_weight", "heading_weight", "goal_reward", "collision_penalty"):
+        for weight in ("close_weight", "far_weight", "heading_weight", "goal_reward", "collision_penalty",
+                       "progress_reward"):  # fmt: skip
             check_range(f"{name}.{weight}", getattr(self, weight), 0.0)
         check_range(f"{name}.max_time_s", self.max_time_s, 0.0, 1e6, low_open=True)
         x0, y0, x1, y1 = w.bounds_m
@@ -373,6 +379,7 @@ def recipe(c: UAVGoalNavConfig) -> Recipe:
             RewardTerm("heading", heading_error, -c.heading_weight, {"monitor": heading}),
             RewardTerm("reached_goal", reached, c.goal_reward),
             RewardTerm("collision", crashed, c.collision_penalty),
+            RewardTerm("progress", nav.approach, c.progress_reward),
         ],
         terminations=[
             TerminationTerm("collision", nav.collided),
