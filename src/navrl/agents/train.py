@@ -49,6 +49,8 @@ PRESET_FILES = {
     "navrl/LidarNav-v0": "lidar_nav.yaml",
     "navrl/IndoorExplore-v0": "indoor_explore.yaml",
     "navrl/UAVGoalNav-v0": "uav_goal_nav.yaml",
+    "navrl/WaypointNav3D-v0": "waypoint_nav3d.yaml",
+    "navrl/WaypointExplore-v0": "waypoint_explore.yaml",
 }
 CSV_COLUMNS = (
     "time/total_timesteps",
