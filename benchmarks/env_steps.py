@@ -156,7 +156,9 @@ def main() -> None:
                 sampler = lambda: rng.uniform(-10, 10, size=(n, 2)).astype(np.float32)  # noqa: E731
             else:
                 sampler = lambda env=env, walk=walk, dummy=dummy: walk.act(dummy, env.planner_info())  # noqa: E731
+            cpu0 = time.process_time()
             sps = steps_per_second(env, n, args.seconds, sampler)
+            cpu = time.process_time() - cpu0
             rows.append(
                 {
                     "env": "navrl/WaypointExplore-v0",
@@ -166,9 +168,13 @@ def main() -> None:
                     "waypoints_per_s": round(sps),
                     "steps_per_s": round(sps),
                     "ratio_to_reference": sps / reference,
+                    "cpu_s_of_run": round(cpu, 2),
+                    "numba_threads": int(os.environ.get("NUMBA_NUM_THREADS", os.cpu_count() or 1)),
+                    "load_average_1min": os.getloadavg()[0],
                 }
             )
-            print(f"WaypointExplore {preset:8s} {policy:15s} N={n:5d}: {sps:10,.0f} waypoints/s")
+            ratio = sps / reference
+            print(f"WaypointExplore {preset:8s} {policy:15s} N={n:5d}: {sps:10,.0f} waypoints/s ({ratio:.4f} x ref)")
     # navrl/WaypointNav3D-v0 (issue 18): 64 x 64 depth to 10 m; target >= 15,000 steps/s at N = 1,024
     for family in ("office", "maze") if "waypoint-nav-3d" in args.envs else ():
         n = 1024

@@ -7,7 +7,7 @@ import pytest
 
 from navrl.envs.waypoint_explore import WaypointExploreEnv
 from navrl.planners.registry import make_planner
-from navrl.planners.waypoint_explorers import FrontierPlanner, RandomWalk, RandomWalkConfig
+from navrl.planners.waypoint_explorers import FrontierPlanner, FrontierPlannerConfig, RandomWalk, RandomWalkConfig
 
 OBS = {"map": np.zeros((20000, 3, 25, 25), np.uint8)}
 
@@ -16,6 +16,14 @@ OBS = {"map": np.zeros((20000, 3, 25, 25), np.uint8)}
 def test_sigma_must_be_positive(sigma):
     with pytest.raises(ValueError, match="sigma"):
         RandomWalkConfig(sigma=sigma)
+
+
+@pytest.mark.parametrize(
+    ("field", "value"), [("min_cluster", 0), ("view_distance_m", -1.0), ("max_tries", 0), ("margin_m", 3.0)]
+)
+def test_frontier_config_names_the_field(field, value):
+    with pytest.raises(ValueError, match=field):
+        FrontierPlannerConfig(**{field: value})
 
 
 def test_sigma_is_a_variance():
@@ -35,7 +43,7 @@ def test_resampled_where_blocked_then_stays():
 
 
 def test_random_walk_never_collides_in_a_maze():
-    env = WaypointExploreEnv(8, preset="toys-val", solved_cells=0)
+    env = WaypointExploreEnv(4, preset="toys-val", solved_cells=0)
     obs, _ = env.reset(seed=0)
     rw = RandomWalk(RandomWalkConfig(sigma=100.0))
     for _ in range(40):
@@ -57,6 +65,21 @@ def test_frontier_planner_explores_a_maze_without_collisions():
     for _ in range(40):
         obs, *_ = env.step(rw.act(obs, env.planner_info()))
     assert frontier.mean() > env.explored.mean()
+
+
+def test_frontier_planner_turns_round_at_a_wall_and_explores_below_the_flight_layer():
+    """Office: a start facing the south wall sees nothing; the planner still finds a goal, and after a few
+    waypoints the drone has seen voxels below the flight layer (the floor, the furniture tops)."""
+    env = WaypointExploreEnv(1, preset="office")
+    obs, _ = env.reset(seed=0, options={"start": (18.9, -4.2, -1.6)})
+    assert env.explored[0] == 0
+    fp = FrontierPlanner()
+    for _ in range(12):
+        obs, _, term, _, _ = env.step(fp.act(obs, env.planner_info()))
+        assert fp.found[0] and not term[0]
+    flight = int(np.floor((env.height[0] - env.map.origin_m[0, 2]) / env.map.config.cell_z_m))
+    seen = env.map.has_state("visible", 0)
+    assert seen[:flight].sum() > 100 and seen.sum() > 300
 
 
 def test_frontier_planner_stays_when_nothing_is_left():

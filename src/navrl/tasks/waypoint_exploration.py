@@ -20,6 +20,8 @@ steps, and the voxel map (:mod:`navrl.mapping.voxel3d`) is updated at every one 
   every wall that can block a sight line of the leg is known, so visibility is exact against the true
   world. ``known`` is the *seen* volume (visible voxels x voxel volume): the seed counts "unknown cells
   that become detected".
+- Kernels (numba): :mod:`navrl.tasks.waypoint_kernels` (the navigator's disc test; every step of every leg
+  integrated in one call; the true obstacles near a leg).
 - :class:`LegMonitor` writes the leg into the task state: ``collided`` and ``nav_steps`` (an extra
   attribute of :class:`~navrl.core.terms.TaskState` the terms below read).
 """
