@@ -31,7 +31,10 @@ Both give waypoint offsets (dx, dy) [m], batched, clipped to the env's action bo
   and clears them when ``new_episode`` says the row began again).
   The waypoint is the centre of the farthest cell of the path whose straight segment from
   the drone runs through known free cells at least ``radius_m + margin_m`` from obstacles
-  (:func:`~navrl.mapping.frontiers.segment_clear`) and lies in the box, else the next path cell. No goal
+  (:func:`~navrl.mapping.frontiers.segment_clear`) and lies in the box, else the next path cell; a leg to
+  the goal itself goes on along its line up to ``through_unknown_m`` from the drone, through unknown cells
+  too, where that stays clear of known obstacles (the env gives the map every obstacle near the legs
+  flown; longer legs see more per waypoint). No goal
   reachable: offset 0 (done). One numba kernel over robots.
 """
 
@@ -126,16 +129,22 @@ class FrontierPlannerConfig:
 
     min_cluster: int = 2
     """Frontier clusters (8-connected) of fewer cells are not goals, in [1, 1000]."""
-    min_distance_cells: float = 1.5
+    min_distance_cells: float = 2.5
     """Frontier cells this close to the drone's cell (centre to centre, cells) are not goals, in [0, 10]."""
-    view_distance_m: float = 2.0
+    view_distance_m: float = 1.5
     """Goals whose open voxels all lie off the flight layer are not taken this close to the drone (centre to
     centre, horizontal) [m], in [0, 20]: the camera sees a voxel 1.3 m below it only 1.3 m ahead or farther
     (vertical field of view 90 deg), so such a goal is approached from farther off (the drone faces along its
     leg)."""
-    max_tries: int = 2
-    """A goal cell taken this many times in an episode is no goal for the rest of it (its open voxels could
-    not be seen from where the legs end: the drone would swing between two such goals), in [1, 255]."""
+    max_tries: int = 1
+    """A goal cell a leg has ended at this many times in an episode is no goal for the rest of it (its open
+    voxels were not seen from there: the drone would swing between two such goals), in [1, 255]."""
+    through_unknown_m: float = 2.8
+    """A leg that reaches its goal goes on along its line, through unknown cells too, up to this far from the
+    drone [m], in [0, 20] (0: it ends at the goal), where the straight segment stays ``radius_m + margin_m``
+    clear of known obstacles: the env gives the map every obstacle within its vision range (+ a voxel
+    diagonal) of the legs flown, so within ~3 m of the drone (office; mazes 8 m) the unknown holds no
+    obstacle the map lacks. Longer legs see more per waypoint."""
     margin_m: float = 0.1
     """Extra clearance of the straight leg from obstacle voxels beyond the drone's radius [m], in [0, 2]."""
 
@@ -150,6 +159,7 @@ class FrontierPlannerConfig:
         if not isinstance(t, int) or isinstance(t, bool) or not 1 <= t <= 255:
             raise ValueError(f"{name}.max_tries must be an integer in [1, 255]; got {t!r}")
         check_range(f"{name}.margin_m", self.margin_m, 0.0, 2.0)
+        check_range(f"{name}.through_unknown_m", self.through_unknown_m, 0.0, 20.0)
 
 
 @nb.njit(cache=True)
@@ -231,6 +241,7 @@ def frontier_waypoints(
     view_distance: float,
     tries: NDArray[np.uint8],
     max_tries: int,
+    through: float,
     out: NDArray[np.float64],
     found: NDArray[np.bool_],
 ) -> None:
@@ -298,9 +309,25 @@ def frontier_waypoints(
             if segment_clear(grid, ax, ay, bx, by, keep, reach):
                 best = j
                 break
-        if best == length - 1:  # the leg ends at the goal: one try of it
-            tries[k, target // nx, target % nx] += 1
         dx, dy = (path[best, 0] + 0.5 - ax) * c, (path[best, 1] + 0.5 - ay) * c
+        if best == length - 1:  # the leg ends at the goal: one try of it; it may go on into the unknown
+            tries[k, target // nx, target % nx] += 1
+            dist = math.hypot(dx, dy)
+            if through > dist > 0.0:
+                ext = grid.copy()
+                rr = math.ceil(through / c) + 1
+                for iy in range(max(sy - rr, 0), min(sy + rr + 1, ny)):
+                    for ix in range(max(sx - rr, 0), min(sx + rr + 1, nx)):
+                        if ext[iy, ix] == 0:
+                            ext[iy, ix] = 1
+                steps = math.floor((through - dist) / (0.5 * c))
+                for m in range(steps, 0, -1):
+                    f = (dist + m * 0.5 * c) / dist
+                    if abs(dx * f) > max_offset or abs(dy * f) > max_offset:
+                        continue
+                    if segment_clear(ext, ax, ay, ax + dx * f / c, ay + dy * f / c, keep, reach):
+                        dx, dy = dx * f, dy * f
+                        break
         out[k, 0], out[k, 1] = min(max(dx, -max_offset), max_offset), min(max(dy, -max_offset), max_offset)
 
 
@@ -356,7 +383,7 @@ class FrontierPlanner:
             cells, thr, layer, origin, float(cxy), np.ascontiguousarray(pose[:, 0]), np.ascontiguousarray(pose[:, 1]),
             float(_info(info, "max_offset_m", who)), keep, self.config.min_cluster,
             float(self.config.min_distance_cells), float(self.config.view_distance_m / cxy), self.tries,
-            self.config.max_tries, out, self.found,
+            self.config.max_tries, float(self.config.through_unknown_m), out, self.found,
         )  # fmt: skip
         return out.astype(np.float32)
 
