@@ -119,7 +119,7 @@ SELECTED_ON_THEIR_TEST_SET = {
     # issue 15: kept as the best periodic evaluation on rough-terrain-100, the set Table I reported;
     # their files predate the `selected_on` record. Retrained agents leave this list.
     "rainbow-lstm-immediate-no-attention", "rainbow-lstm-local-ahead-no-attention",
-    "rainbow-lstm-local-centered-no-attention", "rainbow-lstm-zero", "rainbow-lstm-zero-no-attention",
+    "rainbow-lstm-local-centered-no-attention", "rainbow-lstm-zero-no-attention",
 }  # fmt: skip
 FINAL_MODELS = {  # shipped as the last model of their run: not selected on any set
     "moose-a2c-paper", "moose-ppo", "moose-ppo-no-curriculum", "lidar-nav-ppo-lidar-15",
