@@ -27,6 +27,7 @@ TIME_LIMITS = {
     "navrl/IndoorExplore-v0": 2800,
     "navrl/UAVGoalNav-v0": 1000,
     "navrl/WaypointNav3D-v0": 512,
+    "navrl/WaypointExplore-v0": 128,
 }
 
 

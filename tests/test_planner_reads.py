@@ -83,9 +83,10 @@ def test_every_registered_planner_declares_reads_and_privileged(name):
         assert r.env_id in gym.registry and r.env_id in SENSING_OF_ENV, r.env_id
         assert "observation_fields" not in r.info, "the layout is not knowledge: do not declare it"
         assert len(set(r.obs)) == len(r.obs) and len(set(r.info)) == len(r.info)
-    # only A* sees the whole map (evaluation marks its rows "(full map)"); ego-graph reads the
+    # only A* (and seed 004's random walk, whose resampling asks the simulator whether a leg would
+    # collide) sees the whole map (evaluation marks its rows "(full map)"); ego-graph reads the
     # terrain at its expanded nodes only, and says so
-    assert cls.privileged == (name in ("a-star", "waypoint-a-star"))
+    assert cls.privileged == (name in ("a-star", "waypoint-a-star", "random-walk"))
     if name == "ego-graph":
         assert "heights" in cls.reads[0].info and "expanded nodes" in cls.reads[0].note
 

@@ -11,6 +11,7 @@ ENV_IDS = (
     "navrl/IndoorExplore-v0",
     "navrl/UAVGoalNav-v0",
     "navrl/WaypointNav3D-v0",
+    "navrl/WaypointExplore-v0",
 )
 
 
@@ -65,4 +66,11 @@ def register_envs() -> None:
             entry_point="navrl.envs.waypoint_nav3d:make_single",
             vector_entry_point="navrl.envs.waypoint_nav3d:WaypointNav3DEnv",
             max_episode_steps=512,  # seed 004's code
+        )
+    if "navrl/WaypointExplore-v0" not in gym.registry:
+        gym.register(
+            id="navrl/WaypointExplore-v0",
+            entry_point="navrl.envs.waypoint_explore:make_single",
+            vector_entry_point="navrl.envs.waypoint_explore:WaypointExploreEnv",
+            max_episode_steps=128,  # waypoints per episode (seed 004's code)
         )
