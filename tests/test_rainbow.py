@@ -14,6 +14,7 @@ from navrl.agents.agent_file import AgentPolicy, read_meta
 from navrl.agents.algorithms import get_algorithm
 from navrl.agents.rainbow import Rainbow
 from navrl.agents.replay import PrioritizedNStepReplayBuffer, SumTree, project_distribution
+from navrl.agents.run_folder import latest_checkpoint
 from navrl.agents.train import TrainConfig, resolve_config, train
 from navrl.eval.training import training_evaluator
 
@@ -170,7 +171,8 @@ def test_registered_and_trained_by_navrl_train_with_its_replay_buffer(tmp_path):
     config = resolve_config("navrl/RoughTerrain-v0", "rainbow", "zero", overrides)
     assert config.hyperparams["n_step"] == 3 and config.hyperparams["v_max"] == 80.0
     final = train(config, tmp_path / "run", progress=False, evaluator=training_evaluator(config))
-    assert (tmp_path / "run" / "checkpoints" / "last_replay_buffer.pkl").stat().st_size > 0
+    replay = latest_checkpoint(tmp_path / "run").replay
+    assert replay is not None and replay.stat().st_size > 0
     longer = TrainConfig(**{**config.__dict__, "timesteps": 3072})
     final = train(longer, tmp_path / "run", resume=True, progress=False, evaluator=training_evaluator(longer))
     assert read_meta(final)["timesteps"] >= 3072

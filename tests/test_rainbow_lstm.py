@@ -14,6 +14,7 @@ from navrl.agents.agent_file import AgentPolicy, read_meta
 from navrl.agents.algorithms import get_algorithm
 from navrl.agents.rainbow_lstm import RainbowLSTM
 from navrl.agents.replay import PrioritizedNStepReplayBuffer, SequenceReplayBuffer, SequenceSamples
+from navrl.agents.run_folder import latest_checkpoint
 from navrl.agents.train import TrainConfig, resolve_config, train
 from navrl.envs.pomdp import KeepObservationEntries, cartpole_without_velocities
 
@@ -201,7 +202,8 @@ def test_registered_trained_by_navrl_train_resumed_and_evaluated_with_its_state(
     config = resolve_config("navrl/RoughTerrain-v0", "rainbow-lstm", "immediate", overrides)
     assert config.hyperparams["burn_in"] == 8 and config.hyperparams["v_max"] == 80.0
     train(config, tmp_path / "run", progress=False)
-    assert (tmp_path / "run" / "checkpoints" / "last_replay_buffer.pkl").stat().st_size > 0
+    replay = latest_checkpoint(tmp_path / "run").replay
+    assert replay is not None and replay.stat().st_size > 0
     longer = TrainConfig(**{**config.__dict__, "timesteps": 3072})
     final = train(longer, tmp_path / "run", resume=True, progress=False)
     assert read_meta(final)["timesteps"] >= 3072

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from navrl.agents.agent_file import AgentPolicy, read_meta
+from navrl.agents.run_folder import latest_checkpoint
 from navrl.agents.train import TrainConfig, _learning_rate, parse_overrides, resolve_config, train
 from navrl.eval.evaluate import evaluate
 from navrl.eval.test_sets import TestCase, TestSet
@@ -35,6 +36,15 @@ SMALL_SET = TestSet(
 def _rows(run):
     with (run / "progress.csv").open() as f:
         return list(csv.DictReader(f))
+
+
+def _saved_steps(run):
+    """Steps of the newest checkpoint of a run being written (0: none yet)."""
+    try:
+        checkpoint = latest_checkpoint(run, verify=False)
+    except (ValueError, OSError):  # a checkpoint being renamed while it is read
+        return 0
+    return checkpoint.steps if checkpoint is not None else 0
 
 
 def test_presets_and_overrides():
@@ -88,7 +98,7 @@ def test_train_writes_a_run_folder_and_an_agent_that_navrl_evaluates(tmp_path):
         agent.check_env("navrl/RoughTerrain-v0", env.single_observation_space)
     with pytest.raises(ValueError, match=r"was trained for navrl/RoughTerrain-v0, not for navrl/Moose-v0"):
         agent.check_env("navrl/Moose-v0", env.single_observation_space)
-    with pytest.raises(ValueError, match=r"already holds a run; resume it"):
+    with pytest.raises(ValueError, match=r"already holds a run \(checkpoint at \d+ steps\); resume it"):
         train(config, run, progress=False, evaluator=training_evaluator(config))
 
 
@@ -113,14 +123,13 @@ def test_sigkill_then_resume_loses_at_most_the_steps_since_the_last_checkpoint(t
     cmd = [sys.executable, "-m", "navrl.cli", "train", "--sensing", "zero", "--timesteps", "30000", "--no-progress",
            "--out", str(run)] + [a for s in sets for a in ("--set", s)]  # fmt: skip
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    marker = run / "checkpoints" / "last.json"
     deadline = time.time() + 120
-    while time.time() < deadline and not (marker.exists() and json.loads(marker.read_text())["steps"] >= 4096):
+    while time.time() < deadline and _saved_steps(run) < 4096:
         assert proc.poll() is None, proc.stderr.read().decode()
         time.sleep(0.05)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
-    saved = json.loads(marker.read_text())["steps"]
+    saved = latest_checkpoint(run).steps
     logged = [int(r["time/total_timesteps"]) for r in _rows(run)]
     assert saved >= 4096 and max(logged) < 30000  # killed mid-run
     lost = max(logged) - saved
@@ -144,8 +153,8 @@ def test_dqn_checkpoints_its_replay_buffer_and_resumes(tmp_path):
     fast = {**FAST, "hyperparams": {"learning_starts": 256, "buffer_size": 5000, "batch_size": 64}}
     config = resolve_config("navrl/RoughTerrain-v0", "dqn", "zero", {**fast, "timesteps": 3000})
     train(config, tmp_path / "run", progress=False, evaluator=training_evaluator(config))
-    buffer = tmp_path / "run" / "checkpoints" / "last_replay_buffer.pkl"
-    assert buffer.exists() and buffer.stat().st_size > 0
+    buffer = latest_checkpoint(tmp_path / "run").replay
+    assert buffer is not None and buffer.stat().st_size > 0
     longer = TrainConfig(**{**config.__dict__, "timesteps": 5000})
     final = train(longer, tmp_path / "run", resume=True, progress=False, evaluator=training_evaluator(longer))
     assert read_meta(final)["timesteps"] >= 5000
@@ -204,7 +213,7 @@ def test_a_wall_clock_budget_stops_training_and_still_saves(tmp_path):
     final = train(config, tmp_path / "run", progress=False, evaluator=training_evaluator(config))
     steps = read_meta(final)["timesteps"]
     assert 0 < steps < 10_000_000  # stopped at the first step past the budget, far short of the target
-    assert json.loads((tmp_path / "run" / "checkpoints" / "last.json").read_text())["steps"] == steps
+    assert latest_checkpoint(tmp_path / "run").steps == steps
     with pytest.raises(ValueError, match=r"TrainConfig.max_minutes must be a number >= 0 \(0: no budget\); got -1"):
         resolve_config("navrl/RoughTerrain-v0", "ppo", "zero", {"max_minutes": -1})
 
@@ -281,7 +290,7 @@ def test_the_trainer_evaluates_through_the_callback_it_is_given(tmp_path):
     navrl.eval.training's); a config with a selection set needs one, a config without takes none."""
     from navrl.eval.training import SelectionEvaluator, selection_name
 
-    config = resolve_config("navrl/RoughTerrain-v0", "ppo", "zero", {**FAST, "timesteps": 2048, "eval_every": 1024})
+    config = resolve_config("navrl/RoughTerrain-v0", "ppo", "zero", {**FAST, "timesteps": 3072, "eval_every": 1024})
     with pytest.raises(ValueError, match=r"eval_test_set='auto' needs an evaluator: train\(config, out, evaluator="):
         train(config, tmp_path / "refused", progress=False)
     assert not (tmp_path / "refused").exists()  # refused before anything was written
@@ -303,7 +312,8 @@ def test_the_trainer_evaluates_through_the_callback_it_is_given(tmp_path):
             return (0.5, 0.25, 0.75)[len(calls) - 1]
 
     train(config, tmp_path / "run", progress=False, evaluator=Scripted())
-    assert [sensing for _, sensing in calls] == ["zero"] * 3  # two periodic evaluations and the final one
+    # two periodic evaluations (at 1024 and 2048; none at the last step: the final one follows) and the final one
+    assert [(steps, sensing) for steps, sensing in calls] == [(1024, "zero"), (2048, "zero"), (3072, "zero")]
     evals = [float(r["eval/success_rate"]) for r in _rows(tmp_path / "run") if r["eval/success_rate"]]
     assert evals == [0.5, 0.25, 0.75]
     best = read_meta(tmp_path / "run" / "best_model.zip")

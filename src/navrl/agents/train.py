@@ -3,16 +3,19 @@
 One run folder holds everything about a run:
 
 - ``config.yaml``: the resolved config (preset + overrides), the navrl version and git commit;
-- ``progress.csv``: one row per rollout (fixed columns, appended; see :data:`CSV_COLUMNS`);
+- ``progress.csv``: one row per rollout (fixed columns, appended, steps strictly increasing; see
+  :data:`CSV_COLUMNS`);
 - ``tb/``: TensorBoard logs (episode return and length, success rate, losses, evaluation);
-- ``checkpoints/last.zip`` (+ ``last_replay_buffer.pkl`` for off-policy algorithms) every
-  ``checkpoint_every`` steps, written atomically, and ``checkpoints/last.json`` with its step;
+- ``checkpoints/step-<STEPS>/`` every ``checkpoint_every`` steps: the model (+ the replay buffer for
+  off-policy algorithms) and a manifest, one atomic unit (:mod:`navrl.agents.run_folder`);
 - ``best_model.zip`` (best success on the evaluation test set) and ``final_model.zip``: agent
   files (:mod:`navrl.agents.agent_file`) that ``navrl eval --policy agent:PATH`` runs.
 
 ``resume`` continues from the last checkpoint without resetting the timestep counter (seed 003,
 "training protocol"), with the replay buffer where there is one; at most the steps since that
-checkpoint are lost. The environment restarts from a seed derived from the checkpoint step.
+checkpoint are lost, and the log rows of those steps are dropped. The environment restarts from a
+seed derived from the checkpoint step. A run stopped before its first checkpoint starts again from
+step 0 (``resume`` or not); a fresh start in a folder holding a checkpointed run is refused.
 
 A little over 500 lines on purpose: presets, the run folder, checkpoints and the run callback are
 one pipeline (the one way to train, issue 14); the algorithms and buffers live elsewhere.
@@ -21,14 +24,12 @@ one pipeline (the one way to train, issue 14); the algorithms and buffers live e
 from __future__ import annotations
 
 import copy
-import csv
 import importlib
-import json
 import math
-import os
 import re
 import subprocess
 import time
+import warnings
 from dataclasses import asdict, dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -36,12 +37,25 @@ from typing import Any, Protocol
 
 import numpy as np
 import yaml
-from stable_baselines3.common.logger import KVWriter
 
 import navrl
 from navrl.agents.agent_file import META_NAME, env_config_of, read_meta, save_agent
 from navrl.agents.algorithms import get_algorithm
-from navrl.core.io import atomic_write_json, atomic_write_text
+from navrl.agents.run_folder import (
+    CHECKPOINTS,
+    MODEL,
+    REPLAY,
+    Checkpoint,
+    ProgressWriter,
+    clean_run,
+    latest_checkpoint,
+    read_progress,
+    remove_stale,
+    run_lock,
+    truncate_progress,
+    write_checkpoint,
+)
+from navrl.core.io import atomic_write_text
 
 PRESET_FILES = {
     "navrl/RoughTerrain-v0": "rough_terrain.yaml",
@@ -258,41 +272,6 @@ def build_model(config: TrainConfig, venv: Any) -> Any:
         raise ValueError(f"bad hyperparams for {config.algo}: {err}") from None
 
 
-class _CSVWriter(KVWriter):
-    """Appends fixed columns to ``progress.csv`` (SB3's own CSV writer rewrites the whole file)."""
-
-    def __init__(self, path: Path) -> None:
-        new = not path.exists() or path.stat().st_size == 0
-        self.file = path.open("a", newline="")
-        self.writer = csv.writer(self.file)
-        if new:
-            self.writer.writerow(CSV_COLUMNS)
-            self.file.flush()
-
-    def write(self, key_values: dict[str, Any], key_excluded: dict[str, Any], step: int = 0) -> None:
-        row = []
-        for key in CSV_COLUMNS:
-            value = key_values.get(key, "")
-            row.append(f"{value:.6g}" if isinstance(value, float) else value)
-        self.writer.writerow(row)
-        self.file.flush()
-
-    def close(self) -> None:
-        self.file.close()
-
-
-def _truncate_progress(path: Path, steps: int) -> None:
-    """Drop rows logged after the checkpoint a run resumes from (they belong to lost steps)."""
-    if not path.exists():
-        return
-    with path.open(newline="") as f:
-        rows = list(csv.reader(f))
-    if not rows:
-        return
-    keep = [rows[0]] + [r for r in rows[1:] if r and r[0] and float(r[0]) <= steps]
-    atomic_write_text(path, "".join(",".join(r) + "\n" for r in keep))
-
-
 def _meta(config: TrainConfig, venv: Any, steps: int, name: str, *, selected_on: str = "") -> dict[str, Any]:
     """The agent file's record; ``selected_on``: the set the model was kept for its score on. Other
     agent files of a run (the final model, checkpoints) record ``""``: they were not chosen by a score."""
@@ -342,7 +321,6 @@ def train(
     from stable_baselines3.common.logger import Logger, TensorBoardOutputFormat
 
     out = Path(out)
-    ckpt = out / "checkpoints" / "last.zip"
     if config.eval_test_set and evaluator is None:
         raise ValueError(
             f"TrainConfig.eval_test_set={config.eval_test_set!r} needs an evaluator: train(config, out, "
@@ -350,35 +328,69 @@ def train(
         )
     if not config.eval_test_set and evaluator is not None:
         raise ValueError("an evaluator was given but TrainConfig.eval_test_set is '' (no evaluation): set one of them")
+    if resume and not (out / "config.yaml").is_file():
+        raise ValueError(f"cannot resume: {out / 'config.yaml'} does not exist (no run in {out})")
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"run folder {out} is a file, not a folder")
     torch.set_num_threads(config.torch_threads)
-    if resume:
-        if not ckpt.exists():
-            raise ValueError(f"cannot resume: {ckpt} does not exist")
-        steps_done = int(json.loads((out / "checkpoints" / "last.json").read_text())["steps"])
-        venv = make_env(config, config.seed + steps_done)
-        from navrl.agents.agent_file import load_model
-
-        model, _ = load_model(ckpt, env=venv)
-        replay = out / "checkpoints" / "last_replay_buffer.pkl"
-        if get_algorithm(config.algo).off_policy and replay.exists():
-            model.load_replay_buffer(str(replay))
-        _truncate_progress(out / "progress.csv", steps_done)
-    else:
-        if ckpt.exists():
-            raise ValueError(f"{out} already holds a run; resume it (--resume) or choose another --out")
-        out.mkdir(parents=True, exist_ok=True)
-        venv = make_env(config, config.seed)
-        model = build_model(config, venv)
-        steps_done = 0
-    record = {"config": asdict(config), "navrl_version": navrl.__version__, "git_commit": git_commit()}
-    atomic_write_text(out / "config.yaml", yaml.safe_dump(record, sort_keys=False))
-    model.set_logger(Logger(str(out), [_CSVWriter(out / "progress.csv"), TensorBoardOutputFormat(str(out / "tb"))]))
-    callback = _RunCallback(config, out, venv, evaluator, progress=progress)
-    remaining = config.timesteps - model.num_timesteps
-    if remaining > 0:
-        model.learn(total_timesteps=remaining, callback=callback.sb3, reset_num_timesteps=False, progress_bar=False)
-    callback.finish(model)
+    with run_lock(out):
+        remove_stale(out)
+        model, venv = _start(config, out, resume=resume)
+        record = {"config": asdict(config), "navrl_version": navrl.__version__, "git_commit": git_commit()}
+        atomic_write_text(out / "config.yaml", yaml.safe_dump(record, sort_keys=False))
+        writers = [ProgressWriter(out / "progress.csv", CSV_COLUMNS), TensorBoardOutputFormat(str(out / "tb"))]
+        model.set_logger(Logger(str(out), writers))
+        callback = _RunCallback(config, out, venv, evaluator, progress=progress)
+        callback.best = _best_so_far(out) if model.num_timesteps else -math.inf  # a resumed run keeps its best
+        remaining = config.timesteps - model.num_timesteps
+        if remaining > 0:
+            model.learn(total_timesteps=remaining, callback=callback.sb3, reset_num_timesteps=False, progress_bar=False)
+        callback.finish(model)
+        model.logger.close()
     return out / "final_model.zip"
+
+
+def _start(config: TrainConfig, out: Path, *, resume: bool) -> tuple[Any, Any]:
+    """(model, env) of a run: from its newest checkpoint (``resume``), else new. A run folder killed
+    before its first checkpoint starts again from step 0, its logs removed; a fresh start in a
+    folder holding a checkpointed or finished run is refused."""
+    checkpoint = latest_checkpoint(out)
+    if not resume and (checkpoint is not None or (out / "final_model.zip").exists()):
+        held = f"checkpoint at {checkpoint.steps} steps" if checkpoint is not None else "final_model.zip"
+        raise ValueError(f"{out} already holds a run ({held}); resume it (--resume) or choose another --out")
+    if checkpoint is not None:
+        return _resume(config, out, checkpoint)
+    removed = clean_run(out)
+    if removed:
+        warnings.warn(
+            f"{out} held a run stopped before its first checkpoint: removed its {', '.join(removed)}; "
+            "training starts again from step 0",
+            UserWarning,
+            stacklevel=3,
+        )
+    out.mkdir(parents=True, exist_ok=True)
+    venv = make_env(config, config.seed)
+    return build_model(config, venv), venv
+
+
+def _resume(config: TrainConfig, out: Path, checkpoint: Checkpoint) -> tuple[Any, Any]:
+    from navrl.agents.agent_file import load_model
+
+    venv = make_env(config, config.seed + checkpoint.steps)
+    model, _ = load_model(checkpoint.model, env=venv)
+    if model.num_timesteps != checkpoint.steps:
+        raise ValueError(
+            f"checkpoint {checkpoint.model} holds a model at {model.num_timesteps} steps, not {checkpoint.steps}"
+        )
+    if get_algorithm(config.algo).off_policy:
+        if checkpoint.replay is not None:
+            model.load_replay_buffer(str(checkpoint.replay))
+        else:
+            warnings.warn(
+                f"checkpoint {checkpoint.path} has no replay buffer: it fills again", UserWarning, stacklevel=3
+            )
+    truncate_progress(out / "progress.csv", checkpoint.steps)
+    return model, venv
 
 
 def _best_so_far(out: Path) -> float:
@@ -393,8 +405,14 @@ def _best_so_far(out: Path) -> float:
     recorded = read_meta(best).get("selection_success")
     if recorded is not None:
         return float(recorded)
-    with (out / "progress.csv").open() as f:
-        scores = [float(row["eval/success_rate"]) for row in csv.DictReader(f) if row.get("eval/success_rate")]
+    rows = read_progress(out / "progress.csv")
+    column = CSV_COLUMNS.index("eval/success_rate")
+    scores = []
+    for row in rows[1:]:
+        try:
+            scores.append(float(row[column]))
+        except (IndexError, ValueError):
+            continue  # no evaluation in that row
     return max(scores, default=-math.inf)
 
 
@@ -436,7 +454,6 @@ class _RunCallback:
     def start(self, model: Any) -> None:
         every = self.config.checkpoint_every
         self.start_steps = model.num_timesteps
-        self.best = _best_so_far(self.out) if model.num_timesteps else -math.inf  # a resumed run keeps its best
         self.next_checkpoint = (model.num_timesteps // every + 1) * every
         if self.config.eval_every:
             self.next_eval = (model.num_timesteps // self.config.eval_every + 1) * self.config.eval_every
@@ -464,7 +481,8 @@ class _RunCallback:
             self.checkpoint(model)
             self.next_checkpoint += self.config.checkpoint_every
         if self.config.eval_every and self.evaluator is not None and model.num_timesteps >= self.next_eval:
-            self.evaluate(model)
+            if model.num_timesteps < self.config.timesteps:  # at the last step the final evaluation follows
+                self.evaluate(model)
             self.next_eval += self.config.eval_every
 
     def out_of_time(self) -> bool:
@@ -489,17 +507,13 @@ class _RunCallback:
             self.bar = None
 
     def checkpoint(self, model: Any) -> None:
-        folder = self.out / "checkpoints"
-        save_agent(
-            model,
-            folder / "last.zip",
-            _meta(self.config, self.venv, model.num_timesteps, f"{self.config.algo}-{self.config.sensing}-checkpoint"),
-        )
-        if get_algorithm(self.config.algo).off_policy:
-            tmp = folder / ".last_replay_buffer.tmp.pkl"
-            model.save_replay_buffer(str(tmp))
-            os.replace(tmp, folder / "last_replay_buffer.pkl")
-        atomic_write_json(folder / "last.json", {"steps": int(model.num_timesteps)})
+        c = self.config
+        meta = _meta(c, self.venv, model.num_timesteps, f"{c.algo}-{c.sensing}-checkpoint")
+        files = {MODEL: lambda path: save_agent(model, path, meta)}
+        if get_algorithm(c.algo).off_policy:
+            files[REPLAY] = lambda path: model.save_replay_buffer(str(path))
+        best = self.best if math.isfinite(self.best) else None
+        write_checkpoint(self.out / CHECKPOINTS, model.num_timesteps, files, {"algo": c.algo, "best": best})
 
     def evaluate(self, model: Any) -> float:
         assert self.evaluator is not None
@@ -514,14 +528,15 @@ class _RunCallback:
         return success
 
     def finish(self, model: Any) -> None:
+        """The last checkpoint and ``final_model.zip`` first, then the final evaluation (which may fail)."""
         self.stop()
         self.checkpoint(model)
+        name = f"{self.config.algo}-{self.config.sensing}"
+        save_agent(model, self.out / "final_model.zip", _meta(self.config, self.venv, model.num_timesteps, name))
         if self.evaluator is not None:
             self.evaluate(model)
             model.logger.record("time/total_timesteps", model.num_timesteps)
             model.logger.dump(model.num_timesteps)
-        name = f"{self.config.algo}-{self.config.sensing}"
-        save_agent(model, self.out / "final_model.zip", _meta(self.config, self.venv, model.num_timesteps, name))
 
 
 __all__ = ["META_NAME", "Evaluator", "TrainConfig", "parse_overrides", "resolve_config", "train"]
