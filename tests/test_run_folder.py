@@ -9,9 +9,12 @@ folder, then resumed here. By default at every write of its first two checkpoint
 
 import json
 import os
+import random
 import shutil
+import signal
 import subprocess
 import sys
+import time
 import warnings
 from pathlib import Path
 
@@ -213,7 +216,7 @@ def test_a_damaged_checkpoint_is_named_and_the_one_before_it_used(finished_run, 
     with pytest.warns(
         UserWarning, match=r"skipped damaged checkpoint\(s\): checkpoint file .*model.zip does not match"
     ):
-        assert latest_checkpoint(run).path == older
+        assert getattr(latest_checkpoint(run), "path", None) == older
     shutil.rmtree(older)
     with pytest.raises(ValueError, match=r"no usable checkpoint in .*model.zip does not match the SHA-256"):
         latest_checkpoint(run)
@@ -251,3 +254,37 @@ def test_a_second_train_in_the_same_folder_is_refused(tmp_path):
 
     with run_lock(tmp_path), pytest.raises(ValueError, match=r"another navrl train is running in .*train.lock"):
         train(_config(), tmp_path, progress=False, evaluator=Scores())
+
+
+def test_sigkills_at_random_moments_of_navrl_train_all_resume(tmp_path):
+    """``navrl train`` (then ``--resume``) killed with SIGKILL at random moments (3 kills; 20 with
+    ``HYPOTHESIS_PROFILE=long``): after each the log's steps strictly increase and the checkpoint
+    never goes back; the last resume finishes the run."""
+    run, rng = tmp_path / "run", random.Random(23)
+    sets = ["num_envs=16", f"checkpoint_every={2 * ROLLOUT}", "eval_test_set=''", "hyperparams.n_steps=16",
+            "hyperparams.batch_size=256", "hyperparams.n_epochs=1",
+            "env={terrain: {size_m: 40.0}, pool: {size: 2}}"]  # fmt: skip
+    base = [sys.executable, "-m", "navrl.cli", "train", "--sensing", "zero", "--timesteps", str(40 * ROLLOUT)]
+    base += ["--no-progress", "--out", str(run)] + [a for s in sets for a in ("--set", s)]
+    saved = 0
+    for _ in range(20 if LONG else 3):
+        resume = ["--resume"] if (run / "config.yaml").is_file() else []
+        proc = subprocess.Popen(base + resume, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        time.sleep(rng.uniform(1.0, 12.0))  # the import takes seconds: some kills come before any write
+        if proc.poll() is not None:  # it finished (or failed) before the kill
+            assert proc.returncode == 0, proc.stderr.read().decode()[-2000:]
+            break
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+        checkpoint = latest_checkpoint(run)
+        steps = _steps(run) if (run / "progress.csv").exists() else []
+        assert steps == sorted(set(steps))
+        now = checkpoint.steps if checkpoint is not None else 0
+        assert now >= saved
+        saved = now
+    resume = ["--resume"] if (run / "config.yaml").is_file() else []
+    done = subprocess.run(base + resume, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, timeout=600)
+    assert done.returncode == 0, done.stderr.decode()[-2000:]
+    steps = _steps(run)
+    assert steps == sorted(set(steps)) and steps[-1] == 40 * ROLLOUT
+    assert read_meta(run / "final_model.zip")["timesteps"] == 40 * ROLLOUT and _hidden(run) == []
