@@ -98,7 +98,7 @@ class Writes:
 
         os.fsync, os.rename, os.replace, os.unlink = fsync, two("rename"), two("replace"), unlink  # type: ignore[assignment]
         shutil.rmtree = rmtree  # type: ignore[assignment]
-        run_folder.ProgressWriter.write = write  # type: ignore[method-assign]
+        run_folder.ProgressWriter.write = write
         _RunCallback.step = on_step  # type: ignore[method-assign]
 
 

@@ -272,7 +272,7 @@ def test_sigkills_at_random_moments_of_navrl_train_all_resume(tmp_path):
         proc = subprocess.Popen(base + resume, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         time.sleep(rng.uniform(1.0, 12.0))  # the import takes seconds: some kills come before any write
         if proc.poll() is not None:  # it finished (or failed) before the kill
-            assert proc.returncode == 0, proc.stderr.read().decode()[-2000:]
+            assert proc.returncode == 0, proc.communicate()[1].decode()[-2000:]
             break
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait()

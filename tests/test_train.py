@@ -125,7 +125,7 @@ def test_sigkill_then_resume_loses_at_most_the_steps_since_the_last_checkpoint(t
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     deadline = time.time() + 120
     while time.time() < deadline and _saved_steps(run) < 4096:
-        assert proc.poll() is None, proc.stderr.read().decode()
+        assert proc.poll() is None, proc.communicate()[1].decode()
         time.sleep(0.05)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
