@@ -2,3 +2,10 @@ import os
 
 # Headless plotting in tests; numba kernels compile once and are cached in __pycache__.
 os.environ.setdefault("MPLBACKEND", "Agg")
+
+# Property-based tests stay small by default; HYPOTHESIS_PROFILE=long runs them longer (a benchmark
+# run: the fuzz tests of issue 23 read it to scale their examples and kills).
+from hypothesis import settings
+
+settings.register_profile("long", max_examples=500, deadline=None)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))

@@ -41,6 +41,7 @@ import os
 import tempfile
 import warnings
 import zipfile
+import zlib
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -110,6 +111,9 @@ def shipped_agents() -> dict[str, Path]:
 
 def resolve_agent(name_or_path: str | Path) -> Path:
     """The file of a shipped agent's name, or the path itself; ``ValueError`` if it is neither."""
+    if not str(name_or_path).strip():
+        names = ", ".join(shipped_agents()) or "none"
+        raise ValueError(f"an agent needs a name or a file (agent:NAME or agent:PATH); shipped: {names}")
     path = Path(name_or_path)
     if path.suffix == ".zip" or path.exists() or len(path.parts) > 1:
         return path
@@ -192,21 +196,51 @@ def export_agent(
 
 
 def read_meta(path: str | Path) -> dict[str, Any]:
-    """The navrl metadata of an agent file; ``ValueError`` if it is not a readable navrl agent."""
+    """The navrl metadata of an agent file; ``ValueError`` (one line naming the file) if it is not a
+    readable navrl agent."""
     path = Path(path)
     if not path.is_file():
-        raise ValueError(f"agent file {path} does not exist")
+        raise ValueError(f"agent file {path} does not exist" + (" (it is a folder)" if path.is_dir() else ""))
     try:
         with zipfile.ZipFile(path) as archive:
+            infos = archive.infolist()
+            if infos and min(info.header_offset for info in infos) > 0:  # the directory of a zip stored inside
+                raise ValueError(f"agent file {path} is truncated or damaged (its end is not its own zip directory)")
             if META_NAME not in archive.namelist():
                 raise ValueError(f"{path} is a zip file but not a navrl agent (it has no {META_NAME})")
             meta = json.loads(archive.read(META_NAME))
-    except (zipfile.BadZipFile, OSError, json.JSONDecodeError, UnicodeDecodeError) as err:
-        raise ValueError(f"agent file {path} is corrupt or not an agent: {err}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise ValueError(f"agent file {path}: its {META_NAME} is not JSON ({_one_line(err)})") from None
+    except ValueError:
+        raise
+    except (zipfile.BadZipFile, OSError, EOFError, RuntimeError, NotImplementedError, zlib.error) as err:
+        raise ValueError(f"agent file {path} is corrupt or not an agent: {_one_line(err)}") from None
+    if not isinstance(meta, dict):
+        raise ValueError(f"agent file {path}: its {META_NAME} holds {_one_line(meta)}, not a JSON object")
     for key in ("env_id", "sensing", "algo", "observation_space"):
         if key not in meta:
             raise ValueError(f"agent file {path} lacks '{key}' in its {META_NAME}")
+        if not isinstance(meta[key], str):
+            raise ValueError(f"agent file {path}: '{key}' in its {META_NAME} is {_one_line(meta[key])}, not a string")
     return dict(meta)
+
+
+def _one_line(what: Any, limit: int = 160) -> str:
+    """An exception's message (or a value's repr) on one line, cut to ``limit`` characters."""
+    text = " ".join((str(what) if isinstance(what, BaseException) else repr(what)).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _load_error(path: Path, cls_name: str, err: Exception) -> ValueError:
+    """What went wrong when SB3 loaded an agent file, in one line."""
+    text = str(err)
+    if "state_dict" in text:
+        what = "its weights (policy.pth) do not fit its model: another agent's?"
+    elif "weights_only" in text.lower() or "pickle" in text.lower() or "torch" in text.lower():
+        what = "its weights (policy.pth or another .pth member) are not a readable torch file"
+    else:
+        what = _one_line(err)
+    return ValueError(f"agent file {path} could not be loaded by {cls_name}: {what}")
 
 
 def load_model(path: str | Path, env: Any = None) -> tuple[Any, dict[str, Any]]:
@@ -216,7 +250,7 @@ def load_model(path: str | Path, env: Any = None) -> tuple[Any, dict[str, Any]]:
     try:
         model = cls.load(str(path), env=env, device="cpu")
     except Exception as err:  # SB3 raises many kinds on a damaged archive
-        raise ValueError(f"agent file {path} could not be loaded by {cls.__name__}: {err}") from None
+        raise _load_error(Path(path), cls.__name__, err) from None
     return model, meta
 
 
