@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import tempfile
 from dataclasses import asdict
 from functools import partial
 from pathlib import Path
@@ -174,18 +175,40 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "export":
             from navrl.agents.agent_file import SHIPPED_DIR, export_agent
 
+            _writable_folder(args.out or SHIPPED_DIR)
             path = export_agent(args.run, args.name, args.out or SHIPPED_DIR, model=args.model, label=args.label)
             print(f"wrote {path}")
             return 0
         if args.command == "plot":
             from navrl.viz.curves import plot_runs
 
+            _writable_folder(args.out.parent)
             print(f"wrote {plot_runs(args.runs, args.out)}")
             return 0
         return _terrain(args)
     except ValueError as err:  # bad input: a clear message, no stack trace
         print(f"navrl {args.command}: error: {err}", file=sys.stderr)
         return 2
+    except OSError as err:  # a full disk, a folder gone: what was saved before it stays (atomic writes)
+        print(f"navrl {args.command}: error: {err}", file=sys.stderr)
+        return 1
+
+
+def _writable_folder(path: Path, flag: str = "--out") -> None:
+    """``ValueError`` unless ``path`` is a folder navrl can write to, or can be created as one (checked
+    before any work: a result that cannot be saved is found before hours of training)."""
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"{flag} {path} is a file, not a folder")
+    probe = path
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    if not probe.is_dir():
+        raise ValueError(f"{flag} {path} lies under {probe}, which is a file, not a folder")
+    try:
+        with tempfile.TemporaryFile(dir=probe):
+            pass
+    except OSError as err:
+        raise ValueError(f"{flag} {path}: cannot write in {probe} ({err.strerror or err})") from None
 
 
 DEMO_POLICIES = (
@@ -223,6 +246,7 @@ def _demo(args: argparse.Namespace) -> int:
     from navrl.agents.agent_file import shipped_agents
 
     out: Path = args.out
+    _writable_folder(out)
     shipped = shipped_agents()
 
     def available(specs: tuple[str, ...]) -> list[str]:
@@ -251,6 +275,7 @@ def _demo(args: argparse.Namespace) -> int:
 
 def _eval(args: argparse.Namespace, argv: list[str] | None) -> int:
     out = args.out or Path("runs") / f"eval-{Path(args.test_set).stem}"
+    _writable_folder(out)
     command = "navrl " + " ".join(argv if argv is not None else sys.argv[1:])
     from navrl.agents.train import parse_overrides
 
@@ -401,14 +426,12 @@ def _terrain_lookup(test_set: Any) -> Any:
 def _train(args: argparse.Namespace) -> int:
     import yaml
 
-    from navrl.agents.train import TrainConfig, parse_overrides, resolve_config, train
+    from navrl.agents.train import parse_overrides, resolve_config, train
     from navrl.eval.training import training_evaluator
 
+    _writable_folder(args.out)
     if args.resume:
-        saved = args.out / "config.yaml"
-        if not saved.exists():
-            raise ValueError(f"cannot resume: {saved} does not exist")
-        config = TrainConfig(**yaml.safe_load(saved.read_text())["config"])
+        config = _saved_config(args.out / "config.yaml")
     else:
         overrides = parse_overrides(args.set)
         for key in ("timesteps", "seed"):
@@ -422,6 +445,29 @@ def _train(args: argparse.Namespace) -> int:
     final = train(config, args.out, resume=args.resume, progress=not args.no_progress, evaluator=evaluator)
     print(f"agent: {final}  (evaluate with: navrl eval --policy agent:{final})")
     return 0
+
+
+def _saved_config(saved: Path) -> Any:
+    """The config of the run a ``--resume`` continues; ``ValueError`` naming ``config.yaml`` if it is damaged."""
+    import yaml
+
+    from navrl.agents.train import TrainConfig
+
+    if not saved.is_file():
+        raise ValueError(f"cannot resume: {saved} does not exist (no run in {saved.parent})")
+    try:
+        record = yaml.safe_load(saved.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as err:
+        raise ValueError(f"cannot resume: {saved} is not readable YAML ({' '.join(str(err).split())})") from None
+    if not isinstance(record, dict) or not isinstance(record.get("config"), dict):
+        raise ValueError(f"cannot resume: {saved} holds no 'config' mapping (empty or not navrl train's)")
+    unknown = sorted(set(record["config"]) - set(TrainConfig.__dataclass_fields__))
+    if unknown:
+        raise ValueError(f"cannot resume: {saved} has unknown train option(s) {unknown}")
+    try:
+        return TrainConfig(**record["config"])
+    except (ValueError, TypeError) as err:
+        raise ValueError(f"cannot resume: {saved}: {err}") from None
 
 
 def _train_sensing(env_id: str, sensing: str | None, overrides: dict[str, Any]) -> str:
@@ -463,6 +509,8 @@ def _testset(args: argparse.Namespace) -> int:
         print(ts.description)
         print(f"env options: {json.dumps(ts.env_options)}; regenerate: {ts.command}")
         return 0
+    if args.out is not None:
+        _writable_folder(args.out.parent, "--out's folder")
     drawn = (args.like, args.world_seed, args.case_seed, args.worlds, args.cases_per_world)
     drawing = any(v is not None for v in drawn)
     if args.name is not None and args.like is not None:
@@ -526,6 +574,7 @@ def _terrain(args: argparse.Namespace) -> int:
     from navrl.viz.terrain_plot import plot_slope_histogram, plot_terrain
     from navrl.worlds.generators import TerrainConfig, generate_terrain
 
+    _writable_folder(args.out.parent, "--out's folder")
     config = TerrainConfig(kind=args.kind, size_m=args.size_m, cell_m=args.cell_m)
     terrain = generate_terrain(config, np.random.default_rng(args.seed))
     for key, value in terrain.stats().items():

@@ -117,6 +117,8 @@ class TrainConfig:
             value = getattr(self, name)
             if not isinstance(value, int) or value < 1:
                 raise ValueError(f"TrainConfig.{name} must be an integer >= 1; got {value!r}")
+        if not isinstance(self.seed, int) or isinstance(self.seed, bool):
+            raise ValueError(f"TrainConfig.seed must be an integer; got {self.seed!r}")
         if not isinstance(self.eval_every, int) or self.eval_every < 0:
             raise ValueError(f"TrainConfig.eval_every must be an integer >= 0; got {self.eval_every!r}")
         if self.eval_test_set is None:  # `--set eval_test_set=` (YAML reads an empty value as null)
@@ -127,7 +129,42 @@ class TrainConfig:
             raise ValueError(f"TrainConfig.select_on_test must be true or false; got {self.select_on_test!r}")
         if not isinstance(self.max_minutes, int | float) or not math.isfinite(self.max_minutes) or self.max_minutes < 0:
             raise ValueError(f"TrainConfig.max_minutes must be a number >= 0 (0: no budget); got {self.max_minutes!r}")
-        get_algorithm(self.algo)
+        for name in ("env", "hyperparams"):
+            value = getattr(self, name)
+            if not isinstance(value, dict):
+                raise ValueError(f"TrainConfig.{name} must be a mapping (--set {name}.KEY=VALUE); got {value!r}")
+        check_hyperparams(self.algo, self.hyperparams)
+
+
+def check_hyperparams(algo: str, hyperparams: dict[str, Any]) -> None:
+    """``ValueError`` naming ``hyperparams.KEY`` where a value cannot be what the algorithm's
+    constructor takes: a string, bool, mapping, null or non-finite number where its default is a
+    number, not a bool where it is a bool (SB3 would fail only at the first update, after a rollout)."""
+    import inspect
+
+    cls = get_algorithm(algo).cls
+    signature = inspect.signature(cls.__init__).parameters
+    for key, value in hyperparams.items():
+        if key == "learning_rate":
+            if isinstance(value, dict):
+                _learning_rate(value)
+            elif not _positive_number(value):
+                raise ValueError(f"hyperparams.learning_rate must be a number > 0 or {{start, end}}; got {value!r}")
+            continue
+        default = signature[key].default if key in signature else None  # unknown keys: build_model names them
+        if isinstance(default, bool) and not isinstance(value, bool):
+            raise ValueError(f"hyperparams.{key} must be true or false ({cls.__name__}); got {value!r}")
+        number = isinstance(value, int | float) and not isinstance(value, bool)
+        if isinstance(default, int | float) and not isinstance(default, bool):  # a tuple may do (train_freq)
+            if isinstance(value, str | bool | dict) or value is None or (number and not math.isfinite(value)):
+                raise ValueError(
+                    f"hyperparams.{key} must be a finite number ({cls.__name__}'s default: {default!r}); got {value!r}"
+                )
+
+
+def _positive_number(value: Any) -> bool:
+    number = isinstance(value, int | float) and not isinstance(value, bool)
+    return callable(value) or (number and math.isfinite(value) and value > 0)
 
 
 def _merge(base: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
@@ -153,13 +190,18 @@ def parse_overrides(items: list[str]) -> dict[str, Any]:
         try:
             value = yaml.safe_load(raw)
         except yaml.YAMLError as err:
-            raise ValueError(f"override {item!r}: the value is not valid YAML ({err})") from None
+            raise ValueError(f"override {item!r}: the value is not valid YAML ({' '.join(str(err).split())})") from None
         if isinstance(value, str) and _FLOAT.fullmatch(value.strip()):
             value = float(value)  # YAML 1.1 reads 1e-3 (no dot) as a string
         node = out
         *parents, leaf = key.split(".")
-        for part in parents:
+        for depth, part in enumerate(parents):
             node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise ValueError(
+                    f"override {item!r}: {'.'.join(parents[: depth + 1])} was set to {node!r} by an earlier override, "
+                    "not to a mapping"
+                )
         node[leaf] = value
     return out
 

@@ -501,6 +501,12 @@ def _parse(data: Any, path: Path) -> TestSet:
     for key, kind in (("name", str), ("env_id", str), ("env_options", dict), ("cases", list)):
         if not isinstance(data.get(key), kind):
             raise fail(f"{key!r} must be a {kind.__name__}")
+    import gymnasium as gym
+
+    import navrl  # registers the envs
+
+    if data["env_id"] not in gym.registry:
+        raise fail(f"env_id {data['env_id']!r} is not a registered env; navrl's: {', '.join(navrl.ENV_IDS)}")
     cases = []
     for k, c in enumerate(data["cases"]):
         try:
