@@ -83,7 +83,9 @@ def test_batched_action_errors_name_the_row():
         env.step(np.array([0, 1, 7, 2]))
     with pytest.raises(ValueError, match=r"shape \(4,\)"):
         env.step(np.zeros(3, np.int64))
-    env.step(np.array([0.0, 1.0, 2.0, 0.0]))  # integral floats are accepted
+    with pytest.raises(ValueError, match=r"actions must be integers in \[0, 3\)"):  # issue 23: a float is no index
+        env.step(np.array([0.0, 1.0, 2.0, 0.0]))
+    env.step(np.array([0, 1, 2, 0]))  # the env is unchanged and usable after a refused action
 
 
 def test_step_before_reset_is_an_error():

@@ -112,11 +112,12 @@ def test_an_old_layout_run_folder_whose_last_json_lacks_steps_resumes(run, tmp_p
     copy = tmp_path / "run"
     shutil.copytree(run, copy)
     checkpoint = latest_checkpoint(copy)
+    assert checkpoint is not None
     shutil.move(checkpoint.model, copy / "checkpoints" / "last.zip")
     shutil.rmtree(checkpoint.path)
     for text in ("{}", ""):
         (copy / "checkpoints" / "last.json").write_text(text)
-        assert latest_checkpoint(copy).steps == 256
+        assert getattr(latest_checkpoint(copy), "steps", None) == 256
     assert main(["train", "--resume", "--no-progress", "--out", str(copy)]) == 0
 
 

@@ -123,7 +123,7 @@ def test_sigkill_then_resume_loses_at_most_the_steps_since_the_last_checkpoint(t
     cmd = [sys.executable, "-m", "navrl.cli", "train", "--sensing", "zero", "--timesteps", "30000", "--no-progress",
            "--out", str(run)] + [a for s in sets for a in ("--set", s)]  # fmt: skip
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    deadline = time.time() + 120
+    deadline = time.time() + 600  # generous: a loaded machine runs this tiny training slowly
     while time.time() < deadline and _saved_steps(run) < 4096:
         assert proc.poll() is None, proc.communicate()[1].decode()
         time.sleep(0.05)

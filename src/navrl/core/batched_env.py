@@ -195,15 +195,13 @@ class BatchedEnv(VectorEnv, abc.ABC):
     # ------------------------------------------------------------------ input checks
     def _check_actions(self, actions: Any) -> NDArray[Any]:
         space = self.single_action_space
-        a = np.asarray(actions)
+        a = _numeric_actions(actions, space)
         if isinstance(space, gym.spaces.Discrete):
             a = a.reshape(-1) if a.ndim == 0 and self.num_envs == 1 else a
             if a.shape != (self.num_envs,):
                 raise ValueError(f"actions must have shape ({self.num_envs},) for {space}; got shape {a.shape}")
-            if not np.issubdtype(a.dtype, np.integer):
-                if not (np.issubdtype(a.dtype, np.floating) and np.all(np.isfinite(a)) and np.all(a == np.round(a))):
-                    raise ValueError(f"actions must be integers in [0, {space.n}) for {space}; got {a!r}")
-                a = a.astype(np.int64)
+            if not np.issubdtype(a.dtype, np.integer):  # 1.0 is refused too: a float is no action index
+                raise ValueError(f"actions must be integers in [0, {space.n}) for {space}; got {a!r}")
             bad = (a < space.start) | (a >= space.start + space.n)
             if bad.any():
                 i = int(np.flatnonzero(bad)[0])
@@ -213,7 +211,8 @@ class BatchedEnv(VectorEnv, abc.ABC):
                 )
             return a.astype(np.int64, copy=False)
         if isinstance(space, gym.spaces.Box):
-            a = np.asarray(a, dtype=space.dtype)
+            with np.errstate(over="ignore"):  # a float64 beyond float32: inf, refused below as outside the space
+                a = np.asarray(a, dtype=space.dtype)
             if a.shape == space.shape and self.num_envs == 1:
                 a = a[None]
             if a.shape != (self.num_envs, *space.shape):
@@ -226,6 +225,23 @@ class BatchedEnv(VectorEnv, abc.ABC):
                 raise ValueError(f"action {a[i].tolist()!r} of row {i} is outside the action space {space}")
             return a
         raise TypeError(f"unsupported action space {space}")  # pragma: no cover
+
+
+def _numeric_actions(actions: Any, space: gym.Space[Any]) -> NDArray[Any]:
+    """``actions`` as a real-number array; ``ValueError`` naming the action and the space for strings,
+    bytes, mappings, bools, complex numbers, objects and integers too large for any float."""
+    try:
+        a = np.asarray(actions)
+    except (ValueError, TypeError, OverflowError) as err:  # ragged nestings
+        raise ValueError(
+            f"action {actions!r} is not an array of numbers for the action space {space} ({err})"
+        ) from None
+    if a.dtype == object:  # None, mappings, integers beyond 64 bits (10**400), ragged nestings
+        raise ValueError(f"action {actions!r} is not an array of numbers for the action space {space}")
+    if not (np.issubdtype(a.dtype, np.integer) or np.issubdtype(a.dtype, np.floating)):
+        kind = {"b": "bools", "c": "complex numbers", "U": "strings", "S": "bytes"}.get(a.dtype.kind, a.dtype.name)
+        raise ValueError(f"action {actions!r} holds {kind}, not numbers, for the action space {space}")
+    return a
 
 
 def _scatter(values: NDArray[Any], rows: NDArray[np.int64], n: int) -> NDArray[Any]:
