@@ -1,5 +1,7 @@
 """Bad actions (issue 23): a clear ValueError naming the action and the space, the env usable after it."""
 
+from typing import Any
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -8,7 +10,7 @@ from hypothesis import strategies as st
 
 import navrl
 
-SMALL = {"terrain": {"size_m": 40.0, "cell_m": 0.2}, "goal_distance_m": (5.0, 10.0)}
+SMALL: dict[str, Any] = {"terrain": {"size_m": 40.0, "cell_m": 0.2}, "goal_distance_m": (5.0, 10.0)}
 BAD = [
     ("abc", r"holds strings, not numbers"),
     ("1", r"holds strings, not numbers"),  # a numeric string was accepted

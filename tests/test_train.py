@@ -129,7 +129,8 @@ def test_sigkill_then_resume_loses_at_most_the_steps_since_the_last_checkpoint(t
         time.sleep(0.05)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
-    saved = latest_checkpoint(run).steps
+    assert latest_checkpoint(run) is not None, "no checkpoint within the deadline"
+    saved = getattr(latest_checkpoint(run), "steps", 0)
     logged = [int(r["time/total_timesteps"]) for r in _rows(run)]
     assert saved >= 4096 and max(logged) < 30000  # killed mid-run
     lost = max(logged) - saved
@@ -153,7 +154,7 @@ def test_dqn_checkpoints_its_replay_buffer_and_resumes(tmp_path):
     fast = {**FAST, "hyperparams": {"learning_starts": 256, "buffer_size": 5000, "batch_size": 64}}
     config = resolve_config("navrl/RoughTerrain-v0", "dqn", "zero", {**fast, "timesteps": 3000})
     train(config, tmp_path / "run", progress=False, evaluator=training_evaluator(config))
-    buffer = latest_checkpoint(tmp_path / "run").replay
+    buffer = getattr(latest_checkpoint(tmp_path / "run"), "replay", None)
     assert buffer is not None and buffer.stat().st_size > 0
     longer = TrainConfig(**{**config.__dict__, "timesteps": 5000})
     final = train(longer, tmp_path / "run", resume=True, progress=False, evaluator=training_evaluator(longer))
@@ -213,7 +214,7 @@ def test_a_wall_clock_budget_stops_training_and_still_saves(tmp_path):
     final = train(config, tmp_path / "run", progress=False, evaluator=training_evaluator(config))
     steps = read_meta(final)["timesteps"]
     assert 0 < steps < 10_000_000  # stopped at the first step past the budget, far short of the target
-    assert latest_checkpoint(tmp_path / "run").steps == steps
+    assert getattr(latest_checkpoint(tmp_path / "run"), "steps", None) == steps
     with pytest.raises(ValueError, match=r"TrainConfig.max_minutes must be a number >= 0 \(0: no budget\); got -1"):
         resolve_config("navrl/RoughTerrain-v0", "ppo", "zero", {"max_minutes": -1})
 
