@@ -20,6 +20,8 @@ if POINT_ID not in gym.registry:  # the <= 60-line env built from recipe parts o
     gym.register(POINT_ID, "point_env:make_single", max_episode_steps=200, vector_entry_point="point_env:PointNavEnv")
 ALL_IDS = (*navrl.ENV_IDS, POINT_ID)
 CASES = [(env_id, sensing) for env_id in ALL_IDS for sensing in sensing_modes(env_id)]
+METRE_ACTIONS = {"navrl/WaypointExplore-v0"}
+"""Envs whose Box actions are metres (seed 004's waypoint offsets, clipped to +-10 m), not normalized."""
 TIME_LIMITS = {
     "navrl/RoughTerrain-v0": 1500,
     "navrl/Moose-v0": 1500,
@@ -53,6 +55,8 @@ def test_gymnasium_check_env(env_id, sensing):
     env = gym.make(env_id, sensing=sensing, render_mode="rgb_array")
     with warnings.catch_warnings():
         warnings.simplefilter("error", category=UserWarning)
+        if env_id in METRE_ACTIONS:  # its actions are metres, as seed 004's (an SB3 recommendation, not a rule)
+            warnings.filterwarnings("ignore", message=".*symmetric and normalized space", category=UserWarning)
         gym_check_env(env.unwrapped, skip_render_check=False)
     frame = env.unwrapped.render()
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8 and frame.std() > 0
