@@ -234,12 +234,27 @@ def _one_line(what: Any, limit: int = 160) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
+def _bad_pth(path: Path) -> bool:
+    """Whether some ``.pth`` member of the agent file is no readable torch file (whatever error torch gives)."""
+    import io
+
+    import torch
+
+    try:
+        with zipfile.ZipFile(path) as archive:
+            for name in (n for n in archive.namelist() if n.endswith(".pth")):
+                torch.load(io.BytesIO(archive.read(name)), map_location="cpu", weights_only=True)
+    except Exception:  # any failure to read a member is the answer
+        return True
+    return False
+
+
 def _load_error(path: Path, cls_name: str, err: Exception) -> ValueError:
     """What went wrong when SB3 loaded an agent file, in one line."""
     text = str(err)
     if "state_dict" in text:
         what = "its weights (policy.pth) do not fit its model: another agent's?"
-    elif "weights_only" in text.lower() or "pickle" in text.lower() or "torch" in text.lower():
+    elif "weights_only" in text.lower() or "pickle" in text.lower() or "torch" in text.lower() or _bad_pth(path):
         what = "its weights (policy.pth or another .pth member) are not a readable torch file"
     else:
         what = _one_line(err)

@@ -342,7 +342,9 @@ def _best_so_far(out: Path) -> float:
     if recorded is not None:
         return float(recorded)
     rows = read_progress(out / "progress.csv")
-    column = CSV_COLUMNS.index("eval/success_rate")
+    header = rows[0] if rows else []
+    name = "eval/success_rate"
+    column = header.index(name) if name in header else CSV_COLUMNS.index(name)  # the file's own header first
     scores = []
     for row in rows[1:]:
         try:
