@@ -8,4 +8,6 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 from hypothesis import settings
 
 settings.register_profile("long", max_examples=500, deadline=None)
-settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
+# CI draws the same examples every run (a red build is reproducible); `HYPOTHESIS_PROFILE=long` explores.
+settings.register_profile("ci", derandomize=True, database=None)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))

@@ -3,6 +3,7 @@
 
 import json
 import os
+import random
 import re
 import zipfile
 
@@ -53,7 +54,9 @@ def _one_line_naming(err, path):
         ("navrl-json-number", {"navrl_json": b"5"}, r"its navrl.json holds 5, not a JSON object"),
         ("navrl-json-not-json", {"navrl_json": b"{env_id"}, r"its navrl.json is not JSON"),
         ("navrl-json-env-id-number", {"navrl_json": _meta(env_id=5)}, r"'env_id' in its navrl.json is 5, not a string"),
-        ("random-policy-pth", {"policy_pth": os.urandom(4096)}, r"\(policy.pth or another .pth member\) are not"),
+        ("navrl-json-unknown-algo", {"navrl_json": _meta(algo="")},
+         r"'algo' in its navrl.json: unknown algorithm ''; known: a2c, "),
+        ("random-policy-pth", {"policy_pth": random.Random(0).randbytes(4096)}, r"\(policy.pth or another .pth member\) are not"),
         ("another-agents-policy-pth", {"policy_pth": zipfile.ZipFile(OTHER).read("policy.pth")},
          r"its weights \(policy.pth\) do not fit its model: another agent's\?"),
     ],

@@ -264,7 +264,10 @@ def _load_error(path: Path, cls_name: str, err: Exception) -> ValueError:
 def load_model(path: str | Path, env: Any = None) -> tuple[Any, dict[str, Any]]:
     """(model, metadata) of an agent file or checkpoint."""
     meta = read_meta(path)
-    cls = get_algorithm(meta["algo"]).cls
+    try:
+        cls = get_algorithm(meta["algo"]).cls
+    except ValueError as err:
+        raise ValueError(f"agent file {path}: 'algo' in its {META_NAME}: {err}") from None
     try:
         model = cls.load(str(path), env=env, device="cpu")
     except Exception as err:  # SB3 raises many kinds on a damaged archive
