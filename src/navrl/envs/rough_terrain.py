@@ -79,6 +79,8 @@ from navrl.core.config import build, check_choice, check_nested, check_range, re
 from navrl.core.single import SingleEnv
 from navrl.core.terms import RewardTerm, TerminationTerm
 from navrl.robots.grid_yaw import GridYawRobot, GridYawVehicleConfig
+from navrl.robots.physics import VehiclePhysicsConfig
+from navrl.robots.slip import SlipRobot
 from navrl.sensors.elevation_patch import ElevationPatchConfig, ElevationPatchSensor
 from navrl.sensors.state import AttitudeSensor, GoalBearingSensor, TraversabilitySensor
 from navrl.tasks import navigation as nav
@@ -89,6 +91,7 @@ from navrl.worlds.sources import TerrainWorlds
 from navrl.worlds.terrain import Terrain
 
 SENSING = ("zero", "immediate", "local-centered", "local-ahead")
+DYNAMICS = ("kinematic", "slip", "mujoco")
 
 
 @dataclass(frozen=True)
@@ -105,6 +108,10 @@ class RoughTerrainConfig:
     """Step sizes and wheel footprint."""
     patch: ElevationPatchConfig = field(default_factory=ElevationPatchConfig)
     """Elevation patch of the local sensing modes (its placement follows ``sensing``)."""
+    dynamics: str = "kinematic"
+    """'kinematic' (seed 000's grid-yaw steps), 'slip' (traction-limited, numba) or 'mujoco' (MuJoCo)."""
+    physics: VehiclePhysicsConfig = field(default_factory=VehiclePhysicsConfig)
+    """Mass, friction and simulation settings of the 'slip' and 'mujoco' dynamics."""
     goal_distance_m: tuple[float, float] = (10.0, 30.0)
     """Range of the start-goal distance [m]."""
     goal_tolerance_m: float = 1.0
@@ -131,8 +138,15 @@ class RoughTerrainConfig:
     def __post_init__(self) -> None:
         name = type(self).__name__
         check_choice(f"{name}.sensing", self.sensing, SENSING)
+        check_choice(f"{name}.dynamics", self.dynamics, DYNAMICS)
         check_nested(self)
         size = self.terrain.size_m
+        crop = self.physics.hfield_crop_m
+        if self.dynamics == "mujoco" and not 4.0 * self.vehicle.radius_m <= crop <= size:
+            raise ValueError(
+                f"{name}.physics.hfield_crop_m must be in [{4.0 * self.vehicle.radius_m:g}, {size:g}] "
+                f"(twice the vehicle's diagonal up to the map size); got {crop!r}"
+            )
         check_range(f"{name}.patch.size_m", self.patch.size_m, 0.0, size, low_open=True)
         check_start_goal_config(name, size, self.vehicle.radius_m, self.edge_margin_m, self.goal_tolerance_m,
                                 self.goal_distance_m, size - 2 * self.edge_margin_m)  # fmt: skip
@@ -190,13 +204,25 @@ def recipe(c: RoughTerrainConfig, max_episode_steps: int) -> Recipe:
         sensors.append(ElevationPatchSensor(c.patch))
     return Recipe(
         worlds=TerrainWorlds(c.terrain, c.pool, max_episode_steps),
-        robot=GridYawRobot(c.vehicle, lookahead_tilt_deg=c.max_tilt_deg if c.uses_lookahead else None),
+        robot=make_robot(c),
         sensors=sensors,
         rewards=reward_terms(c),
         terminations=termination_terms(c),
         spawner=StartGoalSpawner(c.edge_margin_m, c.goal_distance_m, c.start_max_tilt_deg, candidates=32, attempts=50),
         goal_tolerance_m=c.goal_tolerance_m,
     )
+
+
+def make_robot(c: RoughTerrainConfig) -> GridYawRobot:
+    """The grid-yaw vehicle of ``c.dynamics`` (MuJoCo is imported only for 'mujoco')."""
+    tilt = c.max_tilt_deg if c.uses_lookahead else None
+    if c.dynamics == "slip":
+        return SlipRobot(c.vehicle, c.physics, lookahead_tilt_deg=tilt)
+    if c.dynamics == "mujoco":
+        from navrl.robots.mujoco_vehicle import MujocoRobot
+
+        return MujocoRobot(c.vehicle, c.physics, lookahead_tilt_deg=tilt)
+    return GridYawRobot(c.vehicle, lookahead_tilt_deg=tilt)
 
 
 class RoughTerrainEnv(ComposedEnv):

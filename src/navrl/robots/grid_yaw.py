@@ -185,6 +185,11 @@ class GridYawRobot(Robot):
             x, y, yaw = next_pose(self.config, st.pose[:, 0], st.pose[:, 1], st.pose[:, 2], actions)
             st.pose = np.stack([x, y, yaw], axis=1)
             st.roll, st.pitch, st.z = self.attitude(env, slice(None), x, y, yaw)
+        return self._after_step(env)
+
+    def _after_step(self, env: ComposedEnv) -> NDArray[np.bool_]:
+        """Whether each row is on the map after its step; refreshes the look-ahead from the new poses."""
+        st = env.state
         on_map = inside(env.worlds.bounds_m, self.radius_m, st.pose[:, 0], st.pose[:, 1])
         if self.lookahead:
             self._predict(env, None)
