@@ -87,9 +87,9 @@ def test_slip_on_flat_ground_with_high_mu_reduces_to_the_kinematic_model(engines
     assert abs(math.hypot(*(pose[0, :2] - before[0, :2])) - veh.forward_step_m) < 1e-3
 
 
-@pytest.mark.parametrize("dynamics", ["slip", "mujoco"])
-def test_env_checks_and_determinism(dynamics):
-    env = gym.make("navrl/RoughTerrain-v0", dynamics=dynamics, sensing="immediate", max_episode_steps=40, **SMALL)
+@pytest.mark.parametrize(("dynamics", "sensing"), [("slip", "local-ahead+odom"), ("mujoco", "immediate")])
+def test_env_checks_and_determinism(dynamics, sensing):
+    env = gym.make("navrl/RoughTerrain-v0", dynamics=dynamics, sensing=sensing, max_episode_steps=40, **SMALL)
     with warnings.catch_warnings():
         warnings.simplefilter("error", category=UserWarning)
         gym_check_env(env.unwrapped)
@@ -107,7 +107,9 @@ def test_env_checks_and_determinism(dynamics):
 
     a, b = rollout(env), rollout(pickle.loads(pickle.dumps(env)))
     for x, y in zip(a, b, strict=True):
-        np.testing.assert_array_equal(x[0] if isinstance(x, tuple) else x, y[0] if isinstance(y, tuple) else y)
+        ox, oy = (x[0], y[0]) if isinstance(x, tuple) else (x, y)
+        for k in sorted(ox) if isinstance(ox, dict) else [None]:
+            np.testing.assert_array_equal(ox if k is None else ox[k], oy if k is None else oy[k])
         if isinstance(x, tuple):
             assert x[1:] == y[1:]
 
@@ -133,6 +135,25 @@ def test_row_i_of_a_batch_is_a_single_env_seeded_s_plus_i(dynamics):
             s_obs[i] = e.reset()[0] if term or trunc else obs
 
 
+def test_odometry_suffix_observes_the_last_motion_in_the_previous_body_frame():
+    env = RoughTerrainEnv(num_envs=2, sensing="zero+odom", **SMALL)
+    assert env.single_observation_space.shape == (9,)
+    obs, _ = env.reset(seed=0)
+    np.testing.assert_array_equal(env.field(obs, "odometry"), 0.0)
+    np.testing.assert_array_equal(env.field(obs, "previous_action"), 0.0)
+    obs, *_ = env.step(np.array([0, 1]))
+    d = math.radians(15.0)
+    expected = [[0.2, 0.0, 0.0], [0.1 * math.cos(d), -0.1 * math.sin(d), -d]]
+    np.testing.assert_allclose(env.field(obs, "odometry"), expected, atol=1e-6)
+    np.testing.assert_array_equal(env.field(obs, "previous_action"), [[1, 0, 0], [0, 1, 0]])
+    slip = RoughTerrainEnv(num_envs=1, sensing="immediate+odom", dynamics="slip", physics={"friction": 1.0}, **SMALL)
+    obs, _ = slip.reset(seed=0)
+    for _ in range(3):
+        before = slip.pose.copy()
+        obs, *_ = slip.step(np.array([0]))
+    assert slip.field(obs, "odometry")[0, 0] == pytest.approx(np.hypot(*(slip.pose[0, :2] - before[0, :2])), abs=1e-5)
+
+
 def test_friction_levels_fix_mu():
     env = RoughTerrainEnv(num_envs=2, dynamics="slip", physics={"friction": "low"}, **SMALL)
     env.reset(seed=0)
@@ -152,6 +173,7 @@ def test_friction_levels_fix_mu():
         ({"physics": {"mass_kg": -17.0}}, "VehiclePhysicsConfig.mass_kg"),
         ({"dynamics": "mujoco", "physics": {"hfield_crop_m": 0.5}}, "RoughTerrainConfig.physics.hfield_crop_m"),
         ({"dynamics": "gazebo"}, "RoughTerrainConfig.dynamics"),
+        ({"sensing": "zero+imu"}, "RoughTerrainConfig.sensing"),
     ],
 )
 def test_bad_physics_config_names_the_field(overrides, field):

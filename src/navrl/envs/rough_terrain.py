@@ -10,6 +10,23 @@ actions are safe and a 3.2 m x 3.2 m elevation patch around or ahead of it.
 left (``vehicle.turn_step_deg`` = 15 deg, then ``vehicle.turn_advance_m`` = 0.1 m along the new
 heading). See :mod:`navrl.robots.grid_yaw`.
 
+## Dynamics
+``dynamics`` decides what an action does (seed 000, "dynamic validation"):
+
+- kinematic (default): exactly the step above; attitude from the terrain under the wheels.
+- slip: the action's wheel speeds for one period ``vehicle.step_duration_s`` (0.5 s), the motion
+  limited by Coulomb traction (:mod:`navrl.robots.slip`: numba, batched; for training).
+- mujoco: a 17 kg four-wheel skid-steer vehicle in MuJoCo on the terrain as an hfield, a 12 m
+  crop around the vehicle that follows it (:mod:`navrl.robots.mujoco_vehicle`, needs
+  ``navrl[physics]``; the reference, for evaluation: about 50 MuJoCo steps per env step).
+
+In both dynamic modes the vehicle keeps its velocity between steps, slides down slopes steeper
+than atan(mu), drifts on side slopes, turns less on low mu (see the modules); their mass,
+wheels, friction and MuJoCo settings are ``physics`` (:class:`~navrl.robots.physics.VehiclePhysicsConfig`).
+The friction coefficient mu of the wheel-ground contact is per episode: ``physics.friction =
+"train"`` draws it from U(``physics.friction_range``) = U(0.1, 1.0); the evaluation levels
+``"high"`` (1.0), ``"medium"`` (0.5), ``"low"`` (0.2), or a number in (0, 2], fix it.
+
 ## Observation Space
 Chosen by ``sensing`` (seed 000, "x-range sensing input"); angles in radians:
 
@@ -20,13 +37,20 @@ Chosen by ``sensing`` (seed 000, "x-range sensing input"); angles in radians:
 | ``local-centered`` | ``Dict`` | ``state``: the ``Box(6)`` above; ``patch``: ``Box(-4, 4, (1, 32, 32))`` |
 | ``local-ahead`` | ``Dict`` | as ``local-centered`` |
 
+Any mode with the suffix ``+odom`` (``zero+odom``, ``local-ahead+odom``, ...; seed 000's extended
+architecture) appends 6 columns to the flat part (``state``): ``odometry``, the previous step's
+(dx, dy) [m] in the previous body frame (clipped to +-2 m) and dpsi [-pi, pi], and
+``previous_action``, the previous action one-hot in {0, 1} (zeros on an episode's first step):
+:class:`~navrl.sensors.state.OdometrySensor`.
+
 The patch holds terrain heights [m] relative to the vehicle on a 3.2 m square, 0.1 m apart,
 centred on the vehicle (``local-centered``) or ahead of it (``local-ahead``), read at the nearest
 terrain grid point (``patch={"interpolation": "bilinear"}`` for the interpolated surface).
 
-Roll is positive when the left side is up, pitch when the nose is down (FLU body frame). An
-action is traversable when the pose it leads to keeps the whole footprint on the map and
-``|roll|, |pitch| < max_tilt_deg``. Patch layout: :mod:`navrl.sensors.elevation_patch`.
+Roll is positive when the left side is up, pitch when the nose is down (FLU body frame); under
+``mujoco`` they are the chassis' attitude. An action is traversable when the pose it leads to
+*kinematically* keeps the whole footprint on the map and ``|roll|, |pitch| < max_tilt_deg`` (in
+the dynamic modes too: the look-ahead does not know the friction). Patch layout: :mod:`navrl.sensors.elevation_patch`.
 
 ## Rewards
 Seed 000's ring reward as terms (``info["reward_terms"]``): ``rings`` (10) concentric rings of
@@ -40,7 +64,9 @@ Each episode draws a world from the pool, a start (x, y, yaw) at least ``edge_ma
 inside the map where the vehicle's tilt is below ``start_max_tilt_deg`` (20 deg), and a goal at a
 distance in ``goal_distance_m`` (10 to 30 m) in a random direction, on ground as gentle.
 ``reset(options={"world": id, "start": (x, y, yaw), "goal": (x, y)})`` fixes any of them (rows of
-a batch: arrays with one entry per row); this is how test sets are run.
+a batch: arrays with one entry per row); this is how test sets are run. In the dynamic modes the
+row then draws its friction (``physics.friction = "train"``) and starts at rest; ``mujoco`` drops
+the vehicle at its start and lets it settle ``physics.settle_s`` (0.5 s) with braked wheels.
 
 ## Episode End
 Terminated on success (distance to the goal <= ``goal_tolerance_m``, 1 m), tip-over
@@ -51,18 +77,25 @@ Terminated on success (distance to the goal <= ``goal_tolerance_m``, 1 m), tip-o
 ## Arguments
 ``gymnasium.make("navrl/RoughTerrain-v0", sensing="local-ahead", terrain={...}, ...)``: every field
 of :class:`RoughTerrainConfig` as a keyword (nested configs as dicts), or ``config=`` a whole one.
-``navrl.make_vec(id, num_envs=N, ...)`` gives the batched :class:`RoughTerrainEnv`.
+``navrl.make_vec(id, num_envs=N, ...)`` gives the batched :class:`RoughTerrainEnv`. E.g.
+``dynamics="mujoco", physics={"friction": "low"}``; ``ValueError`` names the field for a mu outside
+(0, 2], an inverted ``friction_range``, an unknown friction level, a non-positive ``mass_kg``, or
+an ``hfield_crop_m`` under twice the vehicle's diagonal.
 
 ## Recipe
-World :class:`~navrl.worlds.sources.TerrainWorlds`; robot :class:`~navrl.robots.grid_yaw.GridYawRobot`
-(with the look-ahead unless ``zero``); sensors attitude (roll, pitch), goal bearing, traversability,
-elevation patch; spawner :class:`~navrl.tasks.spawn.StartGoalSpawner`; the terms below.
+World :class:`~navrl.worlds.sources.TerrainWorlds`; robot :class:`~navrl.robots.grid_yaw.GridYawRobot`,
+:class:`~navrl.robots.slip.SlipRobot` or :class:`~navrl.robots.mujoco_vehicle.MujocoRobot` (with the
+look-ahead unless ``zero``); sensors attitude (roll, pitch), goal bearing, traversability,
+odometry, elevation patch; spawner :class:`~navrl.tasks.spawn.StartGoalSpawner`; the terms below.
 Named observation fields (``env.observation_fields``): ``roll``, ``pitch``, ``goal_bearing``,
-``traversable``, ``patch``. ``planner_info`` keys: :meth:`navrl.core.composed.ComposedEnv.planner_info`,
-:meth:`~navrl.worlds.sources.TerrainWorlds.planner_info`, ``vehicle``, ``edge_m``, ``max_tilt_deg``.
+``traversable``, ``odometry``, ``previous_action``, ``patch``. ``planner_info`` keys:
+:meth:`navrl.core.composed.ComposedEnv.planner_info`,
+:meth:`~navrl.worlds.sources.TerrainWorlds.planner_info`, ``vehicle``, ``edge_m``, ``max_tilt_deg``;
+``friction`` (N,) every row's mu in the dynamic modes.
 
 ## Version History
-- v0: first version.
+- v0: first version; ``dynamics`` (``slip``, ``mujoco``), ``physics`` and the ``+odom`` sensing
+  suffix added later (issue 20), the defaults unchanged.
 """
 
 from __future__ import annotations
@@ -82,7 +115,7 @@ from navrl.robots.grid_yaw import GridYawRobot, GridYawVehicleConfig
 from navrl.robots.physics import VehiclePhysicsConfig
 from navrl.robots.slip import SlipRobot
 from navrl.sensors.elevation_patch import ElevationPatchConfig, ElevationPatchSensor
-from navrl.sensors.state import AttitudeSensor, GoalBearingSensor, TraversabilitySensor
+from navrl.sensors.state import AttitudeSensor, GoalBearingSensor, OdometrySensor, TraversabilitySensor
 from navrl.tasks import navigation as nav
 from navrl.tasks.spawn import StartGoalSpawner, check_start_goal_config
 from navrl.worlds.generators import TerrainConfig
@@ -92,6 +125,8 @@ from navrl.worlds.terrain import Terrain
 
 SENSING = ("zero", "immediate", "local-centered", "local-ahead")
 DYNAMICS = ("kinematic", "slip", "mujoco")
+ODOM_SUFFIX = "+odom"
+"""Appended to a sensing mode (``local-ahead+odom``): seed 000's extended architecture's inputs."""
 
 
 @dataclass(frozen=True)
@@ -99,7 +134,7 @@ class RoughTerrainConfig:
     """Everything that defines ``navrl/RoughTerrain-v0``; defaults are seed 000's set-up."""
 
     sensing: str = "local-ahead"
-    """'zero', 'immediate', 'local-centered' or 'local-ahead' (see the env docstring)."""
+    """'zero', 'immediate', 'local-centered' or 'local-ahead', each optionally with '+odom' (env docstring)."""
     terrain: TerrainConfig = field(default_factory=TerrainConfig)
     """World generator (200 m x 200 m Gaussian hills, 0.1 m cells)."""
     pool: WorldPoolConfig = field(default_factory=WorldPoolConfig)
@@ -137,7 +172,7 @@ class RoughTerrainConfig:
 
     def __post_init__(self) -> None:
         name = type(self).__name__
-        check_choice(f"{name}.sensing", self.sensing, SENSING)
+        check_choice(f"{name}.sensing", self.sensing, (*SENSING, *(m + ODOM_SUFFIX for m in SENSING)))
         check_choice(f"{name}.dynamics", self.dynamics, DYNAMICS)
         check_nested(self)
         size = self.terrain.size_m
@@ -161,12 +196,21 @@ class RoughTerrainConfig:
         check_range(f"{name}.tip_over_penalty", self.tip_over_penalty, 0.0)
 
     @property
+    def base_sensing(self) -> str:
+        """``sensing`` without its ``+odom`` suffix."""
+        return self.sensing.removesuffix(ODOM_SUFFIX)
+
+    @property
+    def uses_odometry(self) -> bool:
+        return self.sensing.endswith(ODOM_SUFFIX)
+
+    @property
     def uses_lookahead(self) -> bool:
-        return self.sensing != "zero"
+        return self.base_sensing != "zero"
 
     @property
     def uses_patch(self) -> bool:
-        return self.sensing.startswith("local")
+        return self.base_sensing.startswith("local")
 
 
 def reward_terms(c: RoughTerrainConfig) -> list[RewardTerm]:
@@ -200,6 +244,8 @@ def recipe(c: RoughTerrainConfig, max_episode_steps: int) -> Recipe:
     sensors: list[Sensor] = [AttitudeSensor(), GoalBearingSensor()]
     if c.uses_lookahead:
         sensors.append(TraversabilitySensor())
+    if c.uses_odometry:
+        sensors.append(OdometrySensor())
     if c.uses_patch:
         sensors.append(ElevationPatchSensor(c.patch))
     return Recipe(
@@ -241,7 +287,7 @@ class RoughTerrainEnv(ComposedEnv):
         if fields:
             cfg = replace(cfg, **fields)
         if cfg.uses_patch:
-            placement = "centered" if cfg.sensing == "local-centered" else "ahead"
+            placement = "centered" if cfg.base_sensing == "local-centered" else "ahead"
             cfg = dataclasses.replace(cfg, patch=dataclasses.replace(cfg.patch, placement=placement))
         super().__init__(num_envs, cfg, recipe(cfg, max_episode_steps), max_episode_steps, render_mode)
         assert isinstance(self.worlds, TerrainWorlds)

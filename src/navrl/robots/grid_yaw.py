@@ -154,10 +154,13 @@ class GridYawRobot(Robot):
         self.candidates = np.zeros((0, 3, 6))  # per action: x, y, yaw, roll, pitch, z
         self.traversable = np.zeros((0, 3), np.float32)
         """Whether forward, right, left lead to a traversable pose (1) or not (0), per robot."""
+        self.last_action = np.zeros(0, np.int64)
+        """The action of every row's last step (read by the odometry sensor)."""
 
     def bind(self, env: ComposedEnv) -> None:
         self.candidates = np.zeros((env.num_envs, 3, 6))
         self.traversable = np.zeros((env.num_envs, 3), np.float32)
+        self.last_action = np.zeros(env.num_envs, np.int64)
 
     def attitude(
         self, env: ComposedEnv, rows: Any, x: NDArray[np.float64], y: NDArray[np.float64], yaw: NDArray[np.float64]
@@ -176,6 +179,7 @@ class GridYawRobot(Robot):
             self._predict(env, rows)
 
     def step(self, env: ComposedEnv, actions: NDArray[np.int64]) -> NDArray[np.bool_]:
+        self.last_action[:] = actions
         st = env.state
         if self.lookahead:  # the look-ahead already evaluated every action's next pose
             chosen = np.take_along_axis(self.candidates, actions[:, None, None], axis=1)[:, 0]

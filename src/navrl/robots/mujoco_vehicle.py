@@ -276,6 +276,7 @@ class MujocoRobot(GridYawRobot):
 
     def step(self, env: ComposedEnv, actions: NDArray[np.int64]) -> NDArray[np.bool_]:
         assert self.sim is not None
+        self.last_action[:] = actions
         st = env.state
         st.pose, st.roll, st.pitch, st.z = st.pose.copy(), st.roll.copy(), st.pitch.copy(), st.z.copy()
         self.sim.advance(env.worlds.pool.heightmaps, env.world, self.sim.commands[actions])  # type: ignore[attr-defined]

@@ -60,7 +60,7 @@ class VehiclePhysicsConfig:
     """'train' (U(friction_range) per episode), 'high' (1.0), 'medium' (0.5), 'low' (0.2), or mu in (0, 2]."""
     friction_range: tuple[float, float] = (0.1, 1.0)
     """Range of the per-episode mu when friction == 'train'; 0 < min <= max <= 2."""
-    slip_substeps: int = 20
+    slip_substeps: int = 10
     """Integration steps per action of the slip model [-], in [1, 1000]."""
     timestep_s: float = 0.01
     """MuJoCo time step [s], in (0, 0.05]."""

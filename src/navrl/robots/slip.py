@@ -39,9 +39,11 @@ from navrl.robots.grid_yaw import GridYawRobot, GridYawVehicleConfig
 from navrl.robots.physics import GRAVITY, VehiclePhysicsConfig, wheel_commands
 from navrl.worlds.terrain import bilinear_at
 
-_SLIP_EPS = 1e-3
+_SLIP_EPS = 3e-3
 """Slip speed [m/s] below which Coulomb friction is smoothed (|s| ~ sqrt(s^2 + eps^2)."""
-_NEWTON_ITERATIONS = 12
+_NEWTON_ITERATIONS = 4
+_NEWTON_TOL = 1e-6
+"""Newton stops once its step changes the velocity by less than this [m/s]."""
 
 
 @nb.njit(cache=True, inline="always")
@@ -178,6 +180,8 @@ def slip_advance(
                 v0 += t * d0
                 v1 += t * d1
                 v2 += t * d2
+                if t * (abs(d0) + abs(d1) + abs(d2)) < _NEWTON_TOL:
+                    break
             vx = c * v0 - s * v1
             vy = s * v0 + c * v1
             r = v2
@@ -249,6 +253,7 @@ class SlipRobot(GridYawRobot):
 
     def step(self, env: ComposedEnv, actions: NDArray[np.int64]) -> NDArray[np.bool_]:
         st = env.state
+        self.last_action[:] = actions
         pose = st.pose.copy()
         hm = env.worlds.pool.heightmaps  # type: ignore[attr-defined]
         self.model.advance(hm, env.world, pose, self.vel, self.model.commands[actions], self.mu)

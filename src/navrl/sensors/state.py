@@ -167,3 +167,59 @@ class GoalInBodySensor(_GoalHeight):
         out[:, 1] = np.sin(bearing)
         out[:, 2] = np.minimum(d, self.distance_norm_m) / self.distance_norm_m
         out[:, 3] = np.clip((self.goal_z[sel] - env.height[sel]) / np.maximum(d, 1.0), -1.0, 1.0)
+
+
+ODOMETRY_BOUND_M = 2.0
+"""Odometry displacements are clipped to +-this [m] (a grid-yaw action moves at most 0.2 m; sliding more)."""
+
+
+class OdometrySensor(Sensor):
+    """The extended architecture's input (seed 000, "architecture extension"): the motion since the last step.
+
+    ``odometry``: the previous step's (dx, dy) [m] in the previous body frame (x forward, y left),
+    clipped to +-``ODOMETRY_BOUND_M``, and dpsi [rad] wrapped to [-pi, pi]; ``previous_action``: the
+    previous action one-hot (all zeros on an episode's first step). Seed 000 does not say how it
+    encodes "the geometric transformation between timesteps"; this is the planar rigid transform
+    (the 3D one's z, roll and pitch changes are already in the height and attitude inputs).
+    Reads the robot's ``last_action`` (:class:`~navrl.robots.grid_yaw.GridYawRobot`).
+    """
+
+    fields = (("odometry", 3), ("previous_action", 3))
+
+    def __init__(self, actions: int = 3) -> None:
+        self.actions = actions
+        self.prev_pose = np.zeros((0, 3))
+        self.odometry = np.zeros((0, 3))
+        self.previous_action = np.zeros((0, actions), np.float32)
+
+    def bind(self, env: ComposedEnv) -> None:
+        if not hasattr(env.robot, "last_action"):
+            raise ValueError("OdometrySensor needs a robot that records its last_action (GridYawRobot)")
+        self.prev_pose = np.zeros((env.num_envs, 3))
+        self.odometry = np.zeros((env.num_envs, 3))
+        self.previous_action = np.zeros((env.num_envs, self.actions), np.float32)
+
+    def reset(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
+        self.prev_pose[rows] = env.pose[rows]
+        self.odometry[rows] = 0.0
+        self.previous_action[rows] = 0.0
+
+    def update(self, env: ComposedEnv) -> None:
+        pose, prev = env.pose, self.prev_pose
+        dx, dy = pose[:, 0] - prev[:, 0], pose[:, 1] - prev[:, 1]
+        c, s = np.cos(prev[:, 2]), np.sin(prev[:, 2])
+        b = ODOMETRY_BOUND_M
+        self.odometry[:, 0] = np.clip(c * dx + s * dy, -b, b)
+        self.odometry[:, 1] = np.clip(-s * dx + c * dy, -b, b)
+        self.odometry[:, 2] = np.arctan2(np.sin(pose[:, 2] - prev[:, 2]), np.cos(pose[:, 2] - prev[:, 2]))
+        self.previous_action[:] = 0.0
+        self.previous_action[np.arange(env.num_envs), env.robot.last_action] = 1.0  # type: ignore[attr-defined]
+        self.prev_pose[:] = pose
+
+    def space(self, env: ComposedEnv) -> Bounds:
+        b = ODOMETRY_BOUND_M
+        return [-b, -b, -math.pi] + [0.0] * self.actions, [b, b, math.pi] + [1.0] * self.actions
+
+    def fill(self, env: ComposedEnv, sel: RowSel, out: NDArray[np.float32]) -> None:
+        out[:, :3] = self.odometry[sel]
+        out[:, 3:] = self.previous_action[sel]
