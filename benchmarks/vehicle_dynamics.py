@@ -10,7 +10,7 @@ vehicle starts to slide in each engine (goal: within 3 deg of each other; Coulom
 ``speed``: ``navrl/RoughTerrain-v0`` steps/s with random actions (sensing local-ahead) at N = 1,024
 for ``dynamics="slip"`` against ``"kinematic"`` (goal: >= 50 %), and for ``"mujoco"`` at N = 1, 16,
 64; the reference is MuJoCo's own ``mj_step`` rate on one model of the same vehicle (a settled
-vehicle driving on the hfield), measured in the same run: the env's MuJoCo steps per second
+vehicle driving on an env row's hfield crop), measured in the same run: the env's MuJoCo steps per second
 (env steps/s x steps per action) over that rate is the share of the time MuJoCo itself gets.
 """
 
@@ -29,7 +29,7 @@ import numpy as np
 
 from navrl.core.io import atomic_write_json
 from navrl.envs.rough_terrain import RoughTerrainEnv
-from navrl.robots.dynamics_check import START, Engines, displacement_case, plane, sliding_onset_deg
+from navrl.robots.dynamics_check import Engines, displacement_case, sliding_onset_deg
 from navrl.robots.grid_yaw import ACTION_NAMES, GridYawVehicleConfig
 from navrl.robots.physics import VehiclePhysicsConfig
 
@@ -76,14 +76,15 @@ def env_rate(dynamics: str, n: int, seconds: float, **kw: Any) -> float:
     return steps / (time.perf_counter() - t0)
 
 
-def mj_step_rate(eng: Engines, seconds: float) -> float:
+def mj_step_rate(seconds: float) -> float:
+    """mj_step calls per second on the model and state of an env row (a settled vehicle on a hills crop)."""
     import mujoco
 
-    sim = eng.mujoco
-    hm, world = plane(10.0), np.zeros(1, np.int64)
-    sim.place(np.array([0]), hm, world, np.array([[*START, 0.5]]), np.array([0.8]))
+    env = RoughTerrainEnv(num_envs=1, dynamics="mujoco", sensing="local-ahead")
+    env.reset(seed=0)
+    sim = env.robot.sim  # type: ignore[attr-defined]
     m, d = sim.models[0], sim.datas[0]
-    d.ctrl[:] = 2.0  # drive slowly so it stays on the crop
+    d.ctrl[:] = 2.0  # 0.2 m/s: it stays on its crop
     steps, t0 = 0, time.perf_counter()
     while time.perf_counter() - t0 < seconds:
         for _ in range(50):
@@ -96,7 +97,7 @@ def speed(eng: Engines, seconds: float) -> dict[str, Any]:
     kin = env_rate("kinematic", 1024, seconds)
     slip = env_rate("slip", 1024, seconds)
     per_action = eng.mujoco.steps_per_action
-    ref = mj_step_rate(eng, seconds)
+    ref = mj_step_rate(seconds)
     mj = {}
     for n in (1, 16, 64):
         rate = env_rate("mujoco", n, seconds, max_episode_steps=100_000)

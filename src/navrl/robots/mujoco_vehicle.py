@@ -26,7 +26,9 @@ row out over one action period with ``mujoco.rollout`` (``threads`` threads); ro
 and the thread count does not change any result. Pose (x, y, yaw), roll, pitch are read from the
 chassis; ``z`` is the chassis origin minus the wheel radius (the ground under the wheels' centre).
 A new episode drops the vehicle at its start, aligned with the terrain plane, and lets it settle
-``settle_s`` with braked wheels.
+``settle_s`` with braked wheels. Should MuJoCo's simulation of a row diverge (it warns and resets
+itself; seen once in 20,000 random steps), the row keeps its state from before the step and the
+episode ends as ``off_map`` (``MujocoVehicle.diverged_steps`` counts them).
 """
 
 from __future__ import annotations
@@ -140,6 +142,10 @@ class MujocoVehicle:
         self.offset = np.zeros((num, 3))
         """World coordinates of every row's local origin (x, y, z) [m]."""
         self.mu = np.ones(num)
+        self.diverged = np.zeros(num, bool)
+        """Rows whose simulation diverged in the last :meth:`advance` (they kept their state from before it)."""
+        self.diverged_steps = 0
+        """How many row-steps diverged since construction."""
         self._scratch: list[Any] = []
 
     # -------------------------------------------------------------- state
@@ -211,8 +217,12 @@ class MujocoVehicle:
             self._scratch = [mj.MjData(self.models[0]) for _ in range(threads)]
         states, _ = rollout.rollout(self.models, self._scratch, state0, ctrl[:, None, :],
                                     nstep=self.steps_per_action)  # fmt: skip
+        # MuJoCo resets a diverging simulation (its time restarts): such a row keeps its state from before the step
+        self.diverged = states[:, -1, 0] < state0[:, 0] + 0.5 * self.steps_per_action * self.physics.timestep_s
+        self.diverged |= ~np.isfinite(states[:, -1]).all(axis=1)
+        self.diverged_steps += int(self.diverged.sum())
         for i, (m, d) in enumerate(zip(self.models, self.datas, strict=True)):
-            mj.mj_setState(m, d, states[i, -1], spec)
+            mj.mj_setState(m, d, state0[i] if self.diverged[i] else states[i, -1], spec)
             d.ctrl[:] = ctrl[i]
         self._recrop(hm, world)
 
@@ -281,7 +291,7 @@ class MujocoRobot(GridYawRobot):
         st.pose, st.roll, st.pitch, st.z = st.pose.copy(), st.roll.copy(), st.pitch.copy(), st.z.copy()
         self.sim.advance(env.worlds.pool.heightmaps, env.world, self.sim.commands[actions])  # type: ignore[attr-defined]
         self._read(env, slice(None))
-        return self._after_step(env)
+        return self._after_step(env) & ~self.sim.diverged
 
     def planner_info(self, env: ComposedEnv) -> dict[str, object]:
         """The kinematic keys plus ``friction`` (N,) every row's mu (privileged)."""
