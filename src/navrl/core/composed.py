@@ -24,7 +24,8 @@ The core knows the parts only through their base classes (:mod:`navrl.core.parts
 imports a world, robot or sensor (they live in the layers above).
 
 Randomness: row i draws, from its own generator only and in this order, its world (the world
-source), then blocks of spawn candidates (the spawner); nothing else draws, so the per-row seed
+source), then blocks of spawn candidates (the spawner), then whatever its robot draws for the
+episode in ``place`` (a dynamic vehicle's friction); nothing else draws, so the per-row seed
 rule of :class:`~navrl.core.batched_env.BatchedEnv` holds for every recipe.
 """
 

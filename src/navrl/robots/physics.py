@@ -12,8 +12,10 @@ yaw rate ``w = dyaw / T`` as skid-steer wheel surface speeds ``v -+ w * effectiv
 (left, right), clipped to ``max_speed_mps``. A skid-steer vehicle turns by dragging its wheels
 sideways, so it needs a wider *effective* track than its wheel track to reach a yaw rate;
 ``effective_track_m`` (1.02 m = W (1 + (L / W)^2), the skid-steer rule for Coulomb wheels on an
-L x W footprint) makes a turn of the slip model on flat high-friction ground the kinematic 15 deg;
-MuJoCo's vehicle turns 10.6 to 13 deg with it (``benchmarks/vehicle_dynamics.py``).
+L x W footprint) makes a turn of the slip model on flat high-friction ground the kinematic 15 deg.
+MuJoCo's vehicle turns 13 to 14 deg per turn action with it at mu <= 0.5 but only 10.6 to 11.5 deg
+at mu = 1: its wheels chatter and lose contact while skidding on high friction (at every time step
+tried, 2.5 to 10 ms), which the slip model does not reproduce (``benchmarks/vehicle_dynamics.py``).
 
 Friction: ``friction = "train"`` draws the wheel-ground Coulomb coefficient mu of every episode
 from U(``friction_range``) (0.1 to 1.0), drawn from the row's own generator after its spawn; a
