@@ -181,3 +181,21 @@ def test_bad_physics_config_names_the_field(overrides, field):
 
     with pytest.raises(ValueError, match=field.replace(".", r"\.")):
         build(RoughTerrainConfig, overrides)
+
+
+def test_mujoco_hfield_crop_follows_the_vehicle_without_a_jump(engines):
+    """Driving uphill past a quarter of the 12 m crop moves the crop; pose and height stay continuous."""
+    eng = engines.mujoco
+    slope = 10.0
+    hm, world = plane(slope), np.zeros(1, np.int64)
+    eng.place(np.array([0]), hm, world, np.array([[*START, 0.0]]), np.array([1.0]))
+    crop0 = eng.crop.copy()
+    prev = eng.read()[0]
+    for _ in range(20):  # 4 m uphill
+        eng.advance(hm, world, engines.slip.commands[[0]])
+        pose, _, _, z = eng.read()
+        step = pose[0, :2] - prev[0, :2]
+        assert 0.15 < step[0] < 0.22 and abs(step[1]) < 0.01
+        assert z[0] == pytest.approx(math.tan(math.radians(slope)) * (pose[0, 0] - START[0]), abs=0.02)
+        prev = pose
+    assert eng.crop[0, 0] > crop0[0, 0]  # the crop moved along +x
