@@ -1,4 +1,6 @@
-"""The dynamic vehicles of navrl/RoughTerrain-v0 (issue 20): MuJoCo reference, slip model, friction config."""
+"""The dynamic vehicles of navrl/RoughTerrain-v0 (issue 20): MuJoCo reference, slip model, friction config.
+
+MuJoCo comes with the dev extra (``navrl[physics]``); these tests fail, not skip, without it."""
 
 import math
 import pickle
@@ -15,8 +17,6 @@ from navrl.envs.rough_terrain import RoughTerrainConfig, RoughTerrainEnv
 from navrl.robots.dynamics_check import START, Engines, displacement_case, plane, run_both, sliding_onset_deg
 from navrl.robots.grid_yaw import GridYawVehicleConfig
 from navrl.robots.physics import VehiclePhysicsConfig
-
-pytest.importorskip("mujoco")
 
 SMALL = {"terrain": {"size_m": 40.0}, "pool": {"size": 2}}
 """A 40 m map keeps world generation out of the test time."""
