@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint layers bench clean
+.PHONY: demo test docs lint layers bench clean
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -19,6 +19,11 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -q
+	$(MAKE) docs
+
+# The documentation site (docs/, mkdocs.yml) into site/; --strict: a broken link or page fails.
+docs: $(STAMP)
+	$(VENV)/bin/mkdocs build --strict --site-dir site
 
 lint: $(STAMP) layers
 	$(VENV)/bin/ruff check src tests benchmarks
@@ -32,4 +37,4 @@ bench: $(STAMP)
 	$(PY) benchmarks/env_steps.py
 
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) build site *.egg-info

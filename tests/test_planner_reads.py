@@ -144,18 +144,18 @@ def test_a_missing_field_is_named():
             make_planner(name)[0].act(np.zeros((2, 3), np.float32), info)
 
 
-def test_readme_baselines_table_shows_the_declarations():
-    """README's baselines table has a row per registered planner naming everything it declares."""
+def test_docs_baselines_table_shows_the_declarations():
+    """The baselines table of docs/guide/baselines.md has a row per registered planner naming everything it declares."""
     from pathlib import Path
 
-    readme = (Path(__file__).parents[1] / "README.md").read_text()
-    table = readme[readme.index("| spec | planner | knows") :].split("\n\n", 1)[0].splitlines()[2:]
+    page = (Path(__file__).parents[1] / "docs" / "guide" / "baselines.md").read_text()
+    table = page[page.index("| spec | planner | knows") :].split("\n\n", 1)[0].splitlines()[2:]
     for name in PLANNERS:
         rows = [row for row in table if f"`{name}`" in row.split("|")[1] or f"`{name}:" in row.split("|")[1]]
-        assert len(rows) == 1, f"README's baselines table has no row for {name!r}"
+        assert len(rows) == 1, f"the baselines table (docs/guide/baselines.md) has no row for {name!r}"
         knows = rows[0].split("|")[3]
         cls = _planner_class(name)
         for reads in cls.reads:
             for what in (*reads.obs, *reads.info):
-                assert f"`{what}`" in knows, f"README's row of {name!r} does not name {what!r}"
+                assert f"`{what}`" in knows, f"the baselines table's row of {name!r} does not name {what!r}"
         assert ("**the whole map**" in knows) == cls.privileged, name
