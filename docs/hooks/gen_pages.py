@@ -191,14 +191,17 @@ def option_rows(cls: type, prefix: str = "", depth: int = 0, value: Any = None) 
 
 def _config_class(env_id: str) -> type | None:
     module = env_module(env_id)
-    configs = [
+    configs: list[type] = [
         obj
         for name, obj in vars(module).items()
-        if name.endswith("Config") and dataclasses.is_dataclass(obj) and obj.__module__ == module.__name__
+        if name.endswith("Config")
+        and isinstance(obj, type)
+        and dataclasses.is_dataclass(obj)
+        and obj.__module__ == module.__name__
     ]
     env_name = slug(env_id).split("-")[0]
     named = [c for c in configs if c.__name__ == f"{env_name}Config"]
-    return (named or configs or [None])[0]
+    return (named or configs)[0] if configs else None
 
 
 def _cell(text: str) -> str:

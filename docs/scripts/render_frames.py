@@ -11,6 +11,7 @@ from pathlib import Path
 
 import gymnasium as gym
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
@@ -30,7 +31,7 @@ def render(env_id: str, out: Path = OUT) -> Path:
         _, _, terminated, truncated, _ = env.step(env.action_space.sample())
         if terminated or truncated:
             break
-    frame = env.render()
+    frame = np.asarray(env.render())
     env.close()
     out.mkdir(parents=True, exist_ok=True)
     path = out / f"{env_id.split('/')[-1]}.png"
