@@ -23,7 +23,7 @@ test: $(STAMP)
 
 # The documentation site (docs/, mkdocs.yml) into site/; --strict: a broken link or page fails.
 docs: $(STAMP)
-	$(VENV)/bin/mkdocs build --strict --site-dir site
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --site-dir site
 
 lint: $(STAMP) layers
 	$(VENV)/bin/ruff check src tests benchmarks
