@@ -1,5 +1,6 @@
 """Bad actions (issue 23): a clear ValueError naming the action and the space, the env usable after it."""
 
+import os
 from typing import Any
 
 import gymnasium as gym
@@ -10,6 +11,7 @@ from hypothesis import strategies as st
 
 import navrl
 
+LONG = os.environ.get("HYPOTHESIS_PROFILE") == "long"
 SMALL: dict[str, Any] = {"terrain": {"size_m": 40.0, "cell_m": 0.2}, "goal_distance_m": (5.0, 10.0)}
 BAD = [
     ("abc", r"holds strings, not numbers"),
@@ -64,7 +66,7 @@ def test_a_continuous_action_beyond_float32_is_outside_the_space(box):
         box.step(np.full(box.action_space.shape, 1e300))
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=600 if LONG else 60, deadline=None)
 @given(
     st.one_of(
         st.text(max_size=4), st.binary(max_size=4), st.booleans(), st.complex_numbers(), st.none(),

@@ -35,7 +35,11 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
+from navrl.core.config import check_memory
+
 Obs = NDArray[Any] | dict[str, NDArray[Any]]
+_BUFFERS_PER_ROW = 4
+"""Copies of a row's observation a batch holds at least: its space's low and high, the observation, a copy."""
 
 
 class BatchedEnv(VectorEnv, abc.ABC):
@@ -59,6 +63,12 @@ class BatchedEnv(VectorEnv, abc.ABC):
             raise ValueError(f"num_envs must be an integer >= 1; got {num_envs!r}")
         if not isinstance(max_episode_steps, int | np.integer) or max_episode_steps < 1:
             raise ValueError(f"max_episode_steps must be an integer >= 1; got {max_episode_steps!r}")
+        per_row = _space_bytes(single_observation_space) + _space_bytes(single_action_space)
+        check_memory(  # the batched spaces' bounds and the observation buffers, before they are allocated
+            f"num_envs={num_envs!r} with {per_row:,} bytes of observation and action per robot",
+            _BUFFERS_PER_ROW * float(num_envs) * per_row,
+            "the batched spaces and observations",
+        )
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None; got {render_mode!r}")
         self.num_envs = int(num_envs)
@@ -242,6 +252,15 @@ def _numeric_actions(actions: Any, space: gym.Space[Any]) -> NDArray[Any]:
         kind = {"b": "bools", "c": "complex numbers", "U": "strings", "S": "bytes"}.get(a.dtype.kind, a.dtype.name)
         raise ValueError(f"action {actions!r} holds {kind}, not numbers, for the action space {space}")
     return a
+
+
+def _space_bytes(space: gym.Space[Any]) -> int:
+    """Bytes of one sample of ``space`` (a Dict: its parts'; a Discrete: one integer)."""
+    if isinstance(space, gym.spaces.Dict):
+        return sum(_space_bytes(s) for s in space.spaces.values())
+    shape = space.shape or ()
+    itemsize = space.dtype.itemsize if space.dtype is not None else 8
+    return int(np.prod(shape, dtype=np.int64)) * itemsize
 
 
 def _scatter(values: NDArray[Any], rows: NDArray[np.int64], n: int) -> NDArray[Any]:

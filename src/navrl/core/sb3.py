@@ -45,7 +45,10 @@ class SB3VecEnv(VecEnv):
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
-        self._actions = actions
+        """Checks ``actions`` now (``None``, a batch of the wrong shape, strings, ...: a ``ValueError`` naming
+        the action and the space, as ``step`` gives), so ``step_wait`` never runs a batch it cannot step."""
+        self._actions = None
+        self._actions = self.batched._check_actions(actions)
 
     def step_wait(self) -> VecEnvStepReturn:
         if self._actions is None:

@@ -83,7 +83,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.composed import ComposedEnv, Recipe
-from navrl.core.config import build, check_choice, check_nested, check_range, replace
+from navrl.core.config import MAX_REWARD, build, check_choice, check_nested, check_range, replace
 from navrl.core.single import SingleEnv
 from navrl.core.terms import RewardTerm, TerminationTerm
 from navrl.robots.unicycle import UnicycleConfig, UnicycleRobot
@@ -164,9 +164,17 @@ class LidarNavConfig:
         check_range(f"{name}.goal_tolerance_m", self.goal_tolerance_m, 0.0, half, low_open=True)
         check_range(f"{name}.edge_padding_m", self.edge_padding_m, self.vehicle.radius_m, half, high_open=True)
         check_range(f"{name}.centre_padding_m", self.centre_padding_m, self.goal_tolerance_m, 2 * half, low_open=True)
+        e, (gx, gy) = self.edge_padding_m, self.goal_xy
+        reach = math.hypot(max(gx - (x0 + e), x1 - e - gx), max(gy - (y0 + e), y1 - e - gy))
+        if not self.centre_padding_m < reach:  # no start can be that far from the goal
+            raise ValueError(
+                f"{name}.centre_padding_m={self.centre_padding_m!r} leaves no start: the farthest point "
+                f"edge_padding_m={e!r} inside the map {self.world.bounds_m} is {reach:.3g} m "
+                f"from goal_xy {self.goal_xy}"
+            )
         rewards = ("goal_reward", "collision_penalty", "out_of_bounds_penalty", "step_penalty", "timeout_penalty")
         for reward in (*rewards, "progress_reward"):
-            check_range(f"{name}.{reward}", getattr(self, reward), 0.0)
+            check_range(f"{name}.{reward}", getattr(self, reward), 0.0, MAX_REWARD)
 
 
 def resolve(config: LidarNavConfig) -> LidarNavConfig:

@@ -128,6 +128,10 @@ def moose_terrain() -> TerrainConfig:
     )
 
 
+_MAX_WINDOW_STEPS = 100_000
+"""Steps a stuck-detection window may span (3,600 s at the shortest 0.001 s step would be 3.6 M)."""
+
+
 @dataclass(frozen=True)
 class MooseConfig:
     """Everything that defines ``navrl/Moose-v0``; defaults are seed 003's set-up (module docstring)."""
@@ -150,7 +154,7 @@ class MooseConfig:
     edge_margin_m: float = 5.0
     """Starts and goals keep at least this distance from the map edge [m]."""
     start_max_tilt_deg: float = 10.0
-    """Starts and goals are drawn where the robot's roll and pitch are below this [deg]."""
+    """Starts and goals are drawn where the robot's roll and pitch are below this [deg], in [1, 90]."""
     goal_reward_base: float = 0.5
     """The 0.5 of the goal reward 0.5 + d_start / T_total (seed 003 III-E), >= 0."""
     progress_scale: float = 0.01
@@ -180,7 +184,7 @@ class MooseConfig:
         size = self.terrain.size_m
         check_start_goal_config(name, size, self.vehicle.radius_m, self.edge_margin_m, self.goal_tolerance_m,
                                 self.goal_distance_m, size)  # fmt: skip
-        check_range(f"{name}.start_max_tilt_deg", self.start_max_tilt_deg, 0.0, 90.0, low_open=True)
+        check_range(f"{name}.start_max_tilt_deg", self.start_max_tilt_deg, 1.0, 90.0)  # 5e-324 failed at reset
         for f in ("goal_reward_base", "progress_scale", "failure_penalty", "shaping_weight"):
             check_range(f"{name}.{f}", getattr(self, f), 0.0, 1000.0)
         dt = self.vehicle.step_duration_s
@@ -188,6 +192,13 @@ class MooseConfig:
         check_range(f"{name}.stuck_distance_m", self.stuck_distance_m, 0.0, 1000.0, low_open=True)
         check_range(f"{name}.stuck_progress_window_s", self.stuck_progress_window_s, dt, 3600.0)
         check_range(f"{name}.stuck_progress_m", self.stuck_progress_m, 0.0, 1000.0, low_open=True)
+        for f in ("stuck_window_s", "stuck_progress_window_s"):  # a ring buffer of that many steps per robot
+            steps = getattr(self, f) / dt
+            if not steps <= _MAX_WINDOW_STEPS:
+                raise ValueError(
+                    f"{name}.{f}={getattr(self, f)!r} is {steps:.3g} steps of vehicle.step_duration_s={dt!r}; "
+                    f"at most {_MAX_WINDOW_STEPS}"
+                )
         for k, d in enumerate(self.curriculum.goal_distance_max_m):
             if d <= self.goal_tolerance_m:
                 raise ValueError(

@@ -68,6 +68,7 @@ Named observation fields (``env.observation_fields``): ``roll``, ``pitch``, ``go
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -75,7 +76,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.composed import ComposedEnv, Recipe, Sensor
-from navrl.core.config import build, check_choice, check_nested, check_range, replace
+from navrl.core.config import MAX_REWARD, build, check_choice, check_nested, check_range, replace
 from navrl.core.single import SingleEnv
 from navrl.core.terms import RewardTerm, TerminationTerm
 from navrl.robots.grid_yaw import GridYawRobot, GridYawVehicleConfig
@@ -114,7 +115,7 @@ class RoughTerrainConfig:
     max_tilt_deg: float = 60.0
     """Safety limit on |roll| and |pitch| [deg] (seed 000: 60)."""
     start_max_tilt_deg: float = 20.0
-    """Starts and goals are drawn where the vehicle tilts less than this [deg]."""
+    """Starts and goals are drawn where the vehicle tilts less than this [deg], in [1, max_tilt_deg]."""
     rings: int = 10
     """Number of reward rings around the goal."""
     ring_spacing_m: float = 3.0
@@ -137,14 +138,22 @@ class RoughTerrainConfig:
         check_start_goal_config(name, size, self.vehicle.radius_m, self.edge_margin_m, self.goal_tolerance_m,
                                 self.goal_distance_m, size - 2 * self.edge_margin_m)  # fmt: skip
         check_range(f"{name}.max_tilt_deg", self.max_tilt_deg, 0.0, 90.0, low_open=True)
-        check_range(f"{name}.start_max_tilt_deg", self.start_max_tilt_deg, 0.0, self.max_tilt_deg, low_open=True)
+        # at least 1 deg: below it only flat ground would do, and none is left after the hills (5e-324 failed at reset)
+        check_range(f"{name}.start_max_tilt_deg", self.start_max_tilt_deg, 1.0, max(1.0, self.max_tilt_deg))
         if not isinstance(self.rings, int) or not 1 <= self.rings <= 1000:
             raise ValueError(f"{name}.rings must be an integer in [1, 1000]; got {self.rings!r}")
         check_range(f"{name}.ring_spacing_m", self.ring_spacing_m, 0.0, size, low_open=True)
-        check_range(f"{name}.ring_reward", self.ring_reward, 0.0)
+        check_range(f"{name}.ring_reward", self.ring_reward, 0.0, MAX_REWARD)
         check_range(f"{name}.ring_alpha", self.ring_alpha, 1.0, 10.0)
-        check_range(f"{name}.goal_reward", self.goal_reward, 0.0)
-        check_range(f"{name}.tip_over_penalty", self.tip_over_penalty, 0.0)
+        check_range(f"{name}.goal_reward", self.goal_reward, 0.0, MAX_REWARD)
+        check_range(f"{name}.tip_over_penalty", self.tip_over_penalty, 0.0, MAX_REWARD)
+        inner = math.log10(max(self.ring_reward, 1e-300)) + (self.rings - 1) * math.log10(self.ring_alpha)
+        if inner > math.log10(MAX_REWARD):  # the innermost ring pays ring_reward * ring_alpha**(rings - 1)
+            raise ValueError(
+                f"{name}.rings={self.rings!r} with ring_alpha={self.ring_alpha!r} and ring_reward={self.ring_reward!r} "
+                f"makes the innermost ring worth about 1e{inner:.0f}; at most {MAX_REWARD:g} "
+                "(fewer rings or a ring_alpha nearer 1)"
+            )
 
     @property
     def uses_lookahead(self) -> bool:

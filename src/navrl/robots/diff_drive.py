@@ -43,6 +43,11 @@ from navrl.core.kernels import batch_kernel
 from navrl.robots.grid_yaw import attitude
 from navrl.worlds.terrain import HeightmapStack, bilinear_at
 
+_MIN_SIZE_M = 0.01
+"""Smallest track, length and width [m]."""
+_MIN_STEP_S = 0.001
+"""Shortest control period [s]."""
+
 
 class DriveLimits(NamedTuple):
     """Speed, geometry and integration of the motion model, in the order :func:`drive` takes them (``*limits``)."""
@@ -66,11 +71,11 @@ class DiffDriveConfig:
     max_wheel_speed_mps: float = 1.2
     """Wheel speed at ``|a| = 1`` [m/s], in (0, 20]; the robot's top speed on level ground."""
     track_m: float = 1.1
-    """Distance between the left and right wheel groups [m], in (0, 20]."""
+    """Distance between the left and right wheel groups [m], in [0.01, 20]."""
     length_m: float = 1.6
-    """Front-to-rear wheel contact distance (attitude footprint) [m], in (0, 20]."""
+    """Front-to-rear wheel contact distance (attitude footprint) [m], in [0.01, 20]."""
     width_m: float = 1.1
-    """Left-to-right wheel contact distance (attitude footprint) [m], in (0, 20]."""
+    """Left-to-right wheel contact distance (attitude footprint) [m], in [0.01, 20]."""
     climb_limit_deg: float = 30.0
     """Steepest incline it can drive up [deg], in (0, 90); it slows linearly towards it."""
     max_roll_deg: float = 35.0
@@ -78,19 +83,19 @@ class DiffDriveConfig:
     max_pitch_deg: float = 40.0
     """It tips over at this |pitch| [deg], in (0, 90]."""
     step_duration_s: float = 0.4
-    """Simulated time of one action (control period) [s], in (0, 10]; 600 s are 1,500 steps."""
+    """Simulated time of one action (control period) [s], in [0.001, 10]; 600 s are 1,500 steps."""
     substeps: int = 2
     """Integration sub-steps per action, in [1, 100]."""
 
     def __post_init__(self) -> None:
         name = type(self).__name__
         check_range(f"{name}.max_wheel_speed_mps", self.max_wheel_speed_mps, 0.0, 20.0, low_open=True)
-        for f in ("track_m", "length_m", "width_m"):
-            check_range(f"{name}.{f}", getattr(self, f), 0.0, 20.0, low_open=True)
+        for f in ("track_m", "length_m", "width_m"):  # 5e-324 m: an infinite yaw rate (NaN poses)
+            check_range(f"{name}.{f}", getattr(self, f), _MIN_SIZE_M, 20.0)
         check_range(f"{name}.climb_limit_deg", self.climb_limit_deg, 0.0, 90.0, low_open=True, high_open=True)
         check_range(f"{name}.max_roll_deg", self.max_roll_deg, 0.0, 90.0, low_open=True)
         check_range(f"{name}.max_pitch_deg", self.max_pitch_deg, 0.0, 90.0, low_open=True)
-        check_range(f"{name}.step_duration_s", self.step_duration_s, 0.0, 10.0, low_open=True)
+        check_range(f"{name}.step_duration_s", self.step_duration_s, _MIN_STEP_S, 10.0)
         if not isinstance(self.substeps, int | np.integer) or isinstance(self.substeps, bool):
             raise ValueError(f"{name}.substeps must be an integer in [1, 100]; got {self.substeps!r}")
         check_range(f"{name}.substeps", int(self.substeps), 1, 100)

@@ -83,13 +83,14 @@ class PoseSensor(Sensor):
 
 
 class CommandSensor(Sensor):
-    """The last command (odometry of a velocity-commanded robot), bounded by the action space."""
+    """The last command (odometry of a velocity-commanded robot), bounded by the action space and 0
+    (the command before the first step: a speed range of (0.5, 1) m/s still starts at rest)."""
 
     fields = (("command", 2),)
 
     def space(self, env: ComposedEnv) -> Bounds:
         a: Any = env.robot.action_space
-        return [float(v) for v in a.low], [float(v) for v in a.high]
+        return [min(float(v), 0.0) for v in a.low], [max(float(v), 0.0) for v in a.high]
 
     def fill(self, env: ComposedEnv, sel: RowSel, out: NDArray[np.float32]) -> None:
         out[:] = env.state.velocity[sel]

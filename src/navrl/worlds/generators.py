@@ -28,6 +28,8 @@ _MAX_GRID_POINTS = 20_001
 _HILL_WINDOW_SIGMAS = 3.0
 _PERLIN_CHUNK_CELLS = 1 << 19  # grid cells per Perlin row chunk: bounds temporaries to a few MB
 _MAX_FEATURES_PER_KM2 = 1.0e6  # one feature per m^2; more would only be noise, and slow
+_MAX_HILLS = 5.0e6  # hills of one world (each is a Python-loop iteration): the default draws ~2,000
+_MAX_HEIGHT_M = 1000.0  # amplitudes, heights and depths of the relief and obstacles [m]
 
 
 @dataclass(frozen=True)
@@ -45,7 +47,7 @@ class GaussianHillsConfig:
     density_per_km2: float = 45000.0
     """Hills per km^2 [1/km^2], in [0, 1e6]."""
     amplitude_m: tuple[float, float] = (1.0, 4.0)
-    """Range of the peak height magnitude |a| [m], drawn uniformly; 0 <= min <= max."""
+    """Range of the peak height magnitude |a| [m], drawn uniformly; 0 <= min <= max <= 1000."""
     sigma_m: tuple[float, float] = (0.5, 2.0)
     """Range of the hill's standard deviation [m], drawn uniformly; 0 < min <= max."""
     valley_fraction: float = 0.4
@@ -54,7 +56,7 @@ class GaussianHillsConfig:
     def __post_init__(self) -> None:
         name = type(self).__name__
         check_range(f"{name}.density_per_km2", self.density_per_km2, 0.0, _MAX_FEATURES_PER_KM2)
-        check_interval(f"{name}.amplitude_m", self.amplitude_m, 0.0, math.inf)
+        check_interval(f"{name}.amplitude_m", self.amplitude_m, 0.0, _MAX_HEIGHT_M)
         check_interval(f"{name}.sigma_m", self.sigma_m, 0.0, math.inf)
         check_range(f"{name}.sigma_m min", self.sigma_m[0], 0.0, low_open=True)
         check_range(f"{name}.valley_fraction", self.valley_fraction, 0.0, 1.0)
@@ -70,7 +72,7 @@ class PerlinConfig:
     """
 
     amplitude_m: float = 3.0
-    """Scale of the noise [m]: heights are ``noise * amplitude_m``; >= 0."""
+    """Scale of the noise [m]: heights are ``noise * amplitude_m``; in [0, 1000]."""
     frequency_per_m: float = 0.05
     """Lattice cells per metre of the first octave [1/m], > 0 (0.05: one lattice cell per 20 m)."""
     octaves: int = 1
@@ -82,7 +84,7 @@ class PerlinConfig:
 
     def __post_init__(self) -> None:
         name = type(self).__name__
-        check_range(f"{name}.amplitude_m", self.amplitude_m, 0.0)
+        check_range(f"{name}.amplitude_m", self.amplitude_m, 0.0, _MAX_HEIGHT_M)
         check_range(f"{name}.frequency_per_m", self.frequency_per_m, 0.0, low_open=True)
         if not isinstance(self.octaves, int | np.integer) or isinstance(self.octaves, bool):
             raise ValueError(f"{name}.octaves must be an integer in [1, 16]; got {self.octaves!r}")
@@ -109,13 +111,13 @@ class ObstaclesConfig:
     boulder_radius_m: tuple[float, float] = (0.3, 1.0)
     """Range of the boulder disc radius [m], drawn uniformly; 0 < min <= max."""
     boulder_height_m: tuple[float, float] = (0.4, 1.0)
-    """Range of the step height of a boulder [m], drawn uniformly; 0 <= min <= max."""
+    """Range of the step height of a boulder [m], drawn uniformly; 0 <= min <= max <= 1000."""
     pits_per_km2: float = 0.0
     """Pits per km^2 [1/km^2], in [0, 1e6]; 0 = none."""
     pit_radius_m: tuple[float, float] = (0.5, 1.5)
     """Range of the pit disc radius [m], drawn uniformly; 0 < min <= max."""
     pit_depth_m: tuple[float, float] = (0.5, 1.5)
-    """Range of the depth of a pit [m], drawn uniformly; 0 <= min <= max."""
+    """Range of the depth of a pit [m], drawn uniformly; 0 <= min <= max <= 1000."""
 
     def __post_init__(self) -> None:
         name = type(self).__name__
@@ -124,8 +126,8 @@ class ObstaclesConfig:
             radius = getattr(self, f"{kind}_radius_m")
             check_interval(f"{name}.{kind}_radius_m", radius, 0.0, math.inf)
             check_range(f"{name}.{kind}_radius_m min", radius[0], 0.0, low_open=True)
-        check_interval(f"{name}.boulder_height_m", self.boulder_height_m, 0.0, math.inf)
-        check_interval(f"{name}.pit_depth_m", self.pit_depth_m, 0.0, math.inf)
+        check_interval(f"{name}.boulder_height_m", self.boulder_height_m, 0.0, _MAX_HEIGHT_M)
+        check_interval(f"{name}.pit_depth_m", self.pit_depth_m, 0.0, _MAX_HEIGHT_M)
 
 
 @dataclass(frozen=True)
@@ -175,11 +177,27 @@ class TerrainConfig:
         check_range(f"{name}.flatten_blend_m", self.flatten_blend_m, 0.0)
         if self.kind == "perlin":
             _check_perlin_resolution(self.perlin, self.cell_m)
+        else:
+            hills = self.expected_hills
+            if not hills <= _MAX_HILLS:
+                raise ValueError(
+                    f"{name}.hills: density_per_km2={self.hills.density_per_km2!r} over the map and its "
+                    f"{_HILL_WINDOW_SIGMAS:g} sigma margin (size_m={self.size_m!r}, sigma_m max "
+                    f"{self.hills.sigma_m[1]!r}) gives about {hills:.3g} hills per world; at most {_MAX_HILLS:g}"
+                )
+
+    @property
+    def expected_hills(self) -> float:
+        """Mean number of Gaussian hills one world draws (the Poisson mean) [-]."""
+        side = (self.grid_points - 1) * self.cell_m
+        pad = _HILL_WINDOW_SIGMAS * self.hills.sigma_m[1]
+        return self.hills.density_per_km2 * (side + 2 * pad) ** 2 / _M2_PER_KM2
 
     @property
     def grid_points(self) -> int:
-        """Side of the heightmap in grid points [-]."""
-        return round(self.size_m / self.cell_m) + 1
+        """Side of the heightmap in grid points [-] (a huge number when ``cell_m`` is tiny)."""
+        cells = self.size_m / self.cell_m
+        return round(cells) + 1 if cells < 1e15 else 10**15  # 5e-324 m cells: no OverflowError
 
     @property
     def memory_bytes(self) -> int:

@@ -25,6 +25,8 @@ from numpy.typing import NDArray
 from navrl.core.config import check_interval, check_range
 from navrl.core.kernels import batch_kernel
 
+_MAX_CELLS = 20_000
+"""Grid cells per side at most (a 20,000 x 20,000 grid is 400 MB per robot)."""
 _CANDIDATE_FACTOR = 4
 """Obstacle candidates drawn per wanted obstacle in one block (most pass the goal-clearance test)."""
 
@@ -58,6 +60,11 @@ class OccupancyWorldConfig:
         check_range(f"{name}.resolution_m", self.resolution_m, 0.0, min(x1 - x0, y1 - y0), low_open=True)
         for side, length in (("x", x1 - x0), ("y", y1 - y0)):
             cells = length / self.resolution_m
+            if not cells <= _MAX_CELLS:  # inf for 5e-324 m cells
+                raise ValueError(
+                    f"{name}.resolution_m must give at most {_MAX_CELLS} cells per side; got {cells:.3g} in {side} "
+                    f"from bounds_m={self.bounds_m!r}, resolution_m={self.resolution_m!r}"
+                )
             if abs(cells - round(cells)) > 1e-6:
                 raise ValueError(
                     f"{name}.bounds_m must span a whole number of {self.resolution_m} m cells in {side}; got {length} m"
@@ -117,6 +124,36 @@ def obstacle_cells(config: OccupancyWorldConfig, world_id: int, keep_clear: tupl
         if found == k:
             return out
     raise RuntimeError(f"could not place {k} obstacles clear of {keep_clear}; the map is too small")  # pragma: no cover
+
+
+def check_obstacles_fit(config: OccupancyWorldConfig, keep_clear: tuple[float, float], where: str) -> None:
+    """Raise ``ValueError`` when not even the smallest obstacle fits anywhere on the map at least
+    ``clear_radius_m`` from ``keep_clear`` (``obstacle_cells`` would search in vain). The distance of
+    a point to a rectangle moved over the map is convex in the move, so its largest value is at a corner
+    placement: checking the four corners decides."""
+    if config.obstacles == 0:
+        return
+    ny, nx = config.shape
+    r = config.resolution_m
+    lo = max(1, math.ceil(config.obstacle_size_m[0] / r - 1e-9))
+    if lo > min(nx, ny):
+        raise ValueError(
+            f"{where}.obstacle_size_m={config.obstacle_size_m!r} is larger than the map {config.bounds_m!r}"
+        )
+    gx = (keep_clear[0] - config.origin[0]) / r
+    gy = (keep_clear[1] - config.origin[1]) / r
+    best = 0.0
+    for ix0 in (0, nx - lo):
+        for iy0 in (0, ny - lo):
+            dx = max(ix0 - gx, 0.0, gx - (ix0 + lo))
+            dy = max(iy0 - gy, 0.0, gy - (iy0 + lo))
+            best = max(best, math.hypot(dx, dy))
+    if best < config.clear_radius_m / r:
+        raise ValueError(
+            f"{where}: no obstacle of obstacle_size_m min {config.obstacle_size_m[0]!r} m fits on the map "
+            f"{config.bounds_m!r} at least clear_radius_m={config.clear_radius_m!r} m from the goal {keep_clear!r}; "
+            "use smaller obstacles, fewer (obstacles=0) or a smaller clear_radius_m"
+        )
 
 
 def rects_m(config: OccupancyWorldConfig, cells: NDArray[np.int64]) -> NDArray[np.float64]:

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from navrl.core.config import check_range
+from navrl.core.config import check_memory, check_range
 from navrl.worlds.generators import TerrainConfig, generate_terrain
 from navrl.worlds.terrain import HeightmapStack, Terrain
 
@@ -62,6 +62,12 @@ class WorldPool:
         self.terrain_config = terrain
         self.config = config
         n = terrain.grid_points
+        check_memory(
+            f"WorldPoolConfig.size={config.size} and TerrainConfig.size_m={terrain.size_m!r}, "
+            f"cell_m={terrain.cell_m!r} ({n} x {n} points)",
+            3 * config.size * terrain.memory_bytes,
+            f"the pool's 3 x {config.size} heightmaps",
+        )
         self.cell_m = terrain.cell_m
         self.inv_cell = 1.0 / terrain.cell_m
         self.origin = (0.0, 0.0)

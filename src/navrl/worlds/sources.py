@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.composed import ComposedEnv, WorldSource
-from navrl.core.config import check_range
+from navrl.core.config import check_memory, check_range
 from navrl.worlds.floorplan import (
     WALL,
     FloorPlan,
@@ -29,7 +29,14 @@ from navrl.worlds.floorplan import (
 )
 from navrl.worlds.floorplan_scenes import CEILING_M, CELL_M, FloorPlanConfig, generate_floorplan, scene
 from navrl.worlds.generators import TerrainConfig
-from navrl.worlds.occupancy import OccupancyStack, OccupancyWorldConfig, disc_clearance, obstacle_cells, rasterize
+from navrl.worlds.occupancy import (
+    OccupancyStack,
+    OccupancyWorldConfig,
+    check_obstacles_fit,
+    disc_clearance,
+    obstacle_cells,
+    rasterize,
+)
 from navrl.worlds.pool import WorldPool, WorldPoolConfig
 from navrl.worlds.terrain import Terrain
 
@@ -87,6 +94,7 @@ class OccupancyWorlds(WorldSource):
     """
 
     def __init__(self, config: OccupancyWorldConfig, keep_clear: tuple[float, float]) -> None:
+        check_obstacles_fit(config, keep_clear, type(config).__name__)
         self.config = config
         self.keep_clear = keep_clear
         self.bounds_m = config.bounds_m
@@ -99,7 +107,14 @@ class OccupancyWorlds(WorldSource):
 
     def bind(self, env: ComposedEnv) -> None:
         n = env.num_envs
-        self.grids = np.zeros((n, *self.config.shape), np.uint8)
+        ny, nx = self.config.shape
+        check_memory(
+            f"num_envs={n} and OccupancyWorldConfig.bounds_m={self.config.bounds_m!r}, "
+            f"resolution_m={self.config.resolution_m!r} ({ny} x {nx} cells)",
+            n * ny * nx,
+            "one occupancy grid per robot",
+        )
+        self.grids = np.zeros((n, ny, nx), np.uint8)
         self.obstacles = np.zeros((n, self.config.obstacles, 4), np.int64)
         self.world_ids = np.zeros(n, np.int64)
         self._rows = np.arange(n, dtype=np.int64)
