@@ -25,6 +25,7 @@ Subclasses implement four hooks, all batched over an index array ``rows`` of rob
 from __future__ import annotations
 
 import abc
+import os
 from collections.abc import Sequence
 from typing import Any
 
@@ -84,6 +85,9 @@ class BatchedEnv(VectorEnv, abc.ABC):
         """Batch steps since the last seeded reset; shared schedules (world pool refresh) key on it."""
         self.render_row = 0
         """Which robot ``render()`` draws."""
+        self.check_observations = os.environ.get("NAVRL_CHECK_OBS", "") not in ("", "0")
+        """Debug check (``NAVRL_CHECK_OBS=1``, or set it): every observation finite and inside the space, else
+        ``RuntimeError`` naming the row and the field. Rewards are always checked to be finite (cheap)."""
         self.elapsed = np.zeros(self.num_envs, np.int64)
         self.episode_return = np.zeros(self.num_envs, np.float64)
         self._row_rngs: list[np.random.Generator] = []
@@ -154,7 +158,10 @@ class BatchedEnv(VectorEnv, abc.ABC):
             self._seed_rows(seed)
             self.step_count = 0
         self.reset_idx(np.ones(self.num_envs, bool), options)
-        return self._observe(), {}
+        obs = self._observe()
+        if self.check_observations:
+            self._check_observations(obs, "reset")
+        return obs, {}
 
     def reset_idx(self, mask: NDArray[np.bool_], options: dict[str, Any] | None = None) -> None:
         """Start new episodes for the rows where ``mask`` is true, in place."""
@@ -174,6 +181,12 @@ class BatchedEnv(VectorEnv, abc.ABC):
         actions = self._check_actions(actions)
         self.step_count += 1
         reward, terminated = self._advance(actions)
+        if not np.isfinite(reward).all():
+            i = int(np.flatnonzero(~np.isfinite(reward))[0])
+            raise RuntimeError(
+                f"{type(self).__name__} gave row {i} the reward {reward[i]!r} at step {self.step_count}: rewards must "
+                "be finite (a config the checks let through: please report it)"
+            )
         self.elapsed += 1
         self.episode_return += reward
         truncated = (self.elapsed >= self.max_episode_steps) & ~terminated
@@ -191,7 +204,13 @@ class BatchedEnv(VectorEnv, abc.ABC):
                 info["_final_obs"] = done
                 info["_final_info"] = done
                 self.reset_idx(done)
-        return self._observe(), reward, terminated, truncated, info
+        obs = self._observe()
+        if self.check_observations:
+            self._check_observations(obs, f"step {self.step_count}")
+            if "final_obs" in info:
+                for i in np.flatnonzero(done):
+                    self._check_observations(_batch_of_one(info["final_obs"][i]), f"step {self.step_count}", int(i))
+        return obs, reward, terminated, truncated, info
 
     def render(self) -> NDArray[np.uint8] | None:  # type: ignore[override]
         if self.render_mode is None:
@@ -201,6 +220,24 @@ class BatchedEnv(VectorEnv, abc.ABC):
 
     def close(self, **kwargs: Any) -> None:
         self.closed = True
+
+    def _check_observations(self, obs: Obs, when: str, row: int | None = None) -> None:
+        """``RuntimeError`` naming the row, the field and the values unless ``obs`` is finite and in the space."""
+        space = self.single_observation_space
+        parts = obs.items() if isinstance(obs, dict) else [(None, obs)]
+        for key, values in parts:
+            box = space[key] if key is not None else space
+            assert isinstance(box, gym.spaces.Box)
+            flat = values.reshape(len(values), -1)
+            low, high = np.broadcast_to(box.low, box.shape).ravel(), np.broadcast_to(box.high, box.shape).ravel()
+            bad = ~np.isfinite(flat) | (flat < low) | (flat > high)
+            if bad.any():
+                k, j = (int(v[0]) for v in np.nonzero(bad))
+                name = f"observation {key!r}" if key is not None else "observation"
+                raise RuntimeError(
+                    f"{type(self).__name__} at {when}: {name} entry {j} of row {row if row is not None else k} is "
+                    f"{flat[k, j]!r}, outside [{low[j]!r}, {high[j]!r}] of {box}"
+                )
 
     # ------------------------------------------------------------------ input checks
     def _check_actions(self, actions: Any) -> NDArray[Any]:
@@ -261,6 +298,13 @@ def _space_bytes(space: gym.Space[Any]) -> int:
     shape = space.shape or ()
     itemsize = space.dtype.itemsize if space.dtype is not None else 8
     return int(np.prod(shape, dtype=np.int64)) * itemsize
+
+
+def _batch_of_one(obs: Any) -> Obs:
+    """One row's observation (a final observation) as a batch of one."""
+    if isinstance(obs, dict):
+        return {k: np.asarray(v)[None] for k, v in obs.items()}
+    return np.asarray(obs)[None]
 
 
 def _scatter(values: NDArray[Any], rows: NDArray[np.int64], n: int) -> NDArray[Any]:

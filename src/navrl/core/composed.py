@@ -102,7 +102,13 @@ def rejection_sample(env: ComposedEnv, rows: NDArray[np.int64], p: Spawner, opts
         p.accept(env, pending[found], tuple(v[found, first] for v in values))
         pending = pending[~found]
     if pending.size:
-        raise RuntimeError(p.failure(env, int(pending[0])))
+        raise SpawnError(f"{type(env.config).__name__}: {p.failure(env, int(pending[0]))}")
+
+
+class SpawnError(ValueError, RuntimeError):
+    """No start (or goal) the config allows was found in a world: the config asks for what its worlds
+    cannot give (ground gentler than the terrain has, room the obstacles leave none of). A ``ValueError``
+    naming the config and its fields (a ``RuntimeError`` too, as it was before issue 23)."""
 
 
 @dataclass
