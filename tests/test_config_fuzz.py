@@ -49,6 +49,7 @@ SMALL: dict[str, dict[str, Any]] = {
         (R, {"terrain": {"perlin": {"amplitude_m": 1e39}}}, r"PerlinConfig\.amplitude_m must be in \[0, 1000\]"),
         (R, {"terrain": {"hills": {"sigma_m": (0.5, 1e6)}}}, r"TerrainConfig\.hills: .* gives about 1\.62e\+12 hills"),
         (R, {"start_max_tilt_deg": 5e-324}, r"RoughTerrainConfig\.start_max_tilt_deg must be in \[1, 60\]"),
+        (L, {"world": {"bounds_m": (-1e6, -1e6, 1e6, 1e6)}}, r"OccupancyWorldConfig\.resolution_m must give at most"),
         (L, {"centre_padding_m": 60}, r"LidarNavConfig\.centre_padding_m=60 leaves no start: .* 38\.2 m from goal_xy"),
         (L, {"world": {"obstacles": 200, "obstacle_size_m": (30, 60)}}, r"OccupancyWorldConfig: no obstacle of"),
         (R, {"rings": 999}, r"RoughTerrainConfig\.rings=999 with ring_alpha=1\.2 .* worth about 1e79; at most 1e\+09"),
@@ -61,12 +62,28 @@ def test_issue_23_configs_are_refused_in_one_line_naming_the_field(env_id, overr
     assert "\n" not in str(err.value)
 
 
+@pytest.mark.parametrize(
+    ("env_id", "overrides"),
+    [
+        (M, {"terrain": {"size_m": 15.0, "cell_m": 10.0}, "goal_distance_m": (2.5, 5.0), "edge_margin_m": 1.0}),
+        (L, {"vehicle": {"linear_speed_mps": (0.5, 1.0)}}),  # v = 0 at reset was below the space's low
+    ],
+)
+def test_issue_23_configs_that_are_accepted_observe_inside_their_space(env_id, overrides):
+    """Regression: x = 18.56 with a space high of 15 (the map is rounded up to 20 m); v = 0 below 0.5."""
+    env = navrl.make_vec(env_id, num_envs=8, **overrides)
+    env.check_observations = True
+    env.reset(seed=0)
+    for _ in range(40):
+        env.step(env.action_space.sample())
+
+
 def test_numpy_scalars_are_accepted_where_python_numbers_are():
     env = gym.make(R, rings=np.int64(10), goal_tolerance_m=np.float32(1.0), ring_alpha=np.float64(1.1), **SMALL[R])
-    config = env.unwrapped.batched.config
+    config = env.unwrapped.batched.config  # type: ignore[attr-defined]
     assert config.rings == 10 and type(config.rings) is int and type(config.goal_tolerance_m) is float
     env = gym.make(L, goal_xy=np.array([1.0, 2.0]), world={"obstacles": np.int32(3)}, sensing=np.str_("range-10"))
-    lidar = env.unwrapped.batched.config
+    lidar = env.unwrapped.batched.config  # type: ignore[attr-defined]
     assert lidar.goal_xy == (1.0, 2.0) and lidar.world.obstacles == 3
 
 
@@ -88,7 +105,8 @@ def test_a_config_that_cannot_fit_in_memory_is_refused_before_allocating():
 def test_check_range_refuses_bools_and_huge_integers_and_accepts_numpy_numbers():
     check_range("f", np.float32(0.5), 0.0, 1.0)
     check_range("f", np.int64(1), 0.0, 1.0)
-    for bad in (True, np.bool_(True), 10**400, float("nan"), "0.5", None):
+    bad_values: list[Any] = [True, np.bool_(True), 10**400, float("nan"), "0.5", None]
+    for bad in bad_values:
         with pytest.raises(ValueError, match=r"^f must be in \[0, 1\]; got "):
             check_range("f", bad, 0.0, 1.0)
 
@@ -98,7 +116,8 @@ def test_observation_check_names_the_row_and_the_field():
     env.check_observations = True
     env.reset(seed=0)
     env.step(np.zeros(2, np.int64))
-    env.single_observation_space.high[2] = -10.0  # the goal bearing is now always above its bound
+    space: Any = env.single_observation_space
+    space.high[2] = -10.0  # the goal bearing is now always above its bound
     with pytest.raises(RuntimeError, match=r"RoughTerrainEnv at step 2: observation entry 2 of row 0 is .*outside"):
         env.step(np.zeros(2, np.int64))
 

@@ -208,8 +208,8 @@ class BatchedEnv(VectorEnv, abc.ABC):
         if self.check_observations:
             self._check_observations(obs, f"step {self.step_count}")
             if "final_obs" in info:
-                for i in np.flatnonzero(done):
-                    self._check_observations(_batch_of_one(info["final_obs"][i]), f"step {self.step_count}", int(i))
+                for row in np.flatnonzero(done).tolist():
+                    self._check_observations(_batch_of_one(info["final_obs"][row]), f"step {self.step_count}", row)
         return obs, reward, terminated, truncated, info
 
     def render(self) -> NDArray[np.uint8] | None:  # type: ignore[override]
@@ -226,7 +226,7 @@ class BatchedEnv(VectorEnv, abc.ABC):
         space = self.single_observation_space
         parts = obs.items() if isinstance(obs, dict) else [(None, obs)]
         for key, values in parts:
-            box = space[key] if key is not None else space
+            box = space[key] if isinstance(space, gym.spaces.Dict) and key is not None else space
             assert isinstance(box, gym.spaces.Box)
             flat = values.reshape(len(values), -1)
             low, high = np.broadcast_to(box.low, box.shape).ravel(), np.broadcast_to(box.high, box.shape).ravel()

@@ -29,7 +29,7 @@ MAX_REWARD = 1.0e9
 
 def check_range(
     field: str,
-    value: float,
+    value: Any,
     low: float = -math.inf,
     high: float = math.inf,
     *,
