@@ -18,6 +18,9 @@ from hypothesis import strategies as st
 import navrl
 from navrl.core.composed import SpawnError
 from navrl.core.config import available_memory_bytes, check_memory, check_range, format_bytes
+from navrl.envs.lidar_nav import LidarNavConfig
+from navrl.envs.moose import MooseConfig
+from navrl.envs.rough_terrain import RoughTerrainConfig
 
 LONG = os.environ.get("HYPOTHESIS_PROFILE") == "long"
 R, M, L = "navrl/RoughTerrain-v0", "navrl/Moose-v0", "navrl/LidarNav-v0"
@@ -162,11 +165,42 @@ def _merge(base: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+CONFIGS = {R: RoughTerrainConfig(), M: MooseConfig(), L: LidarNavConfig()}
+
+
+def _near_default(env_id: str, path: str) -> st.SearchStrategy[Any]:
+    """The field's default scaled by 1/100 to 100: mostly in range, where accepted-but-broken configs hide."""
+    default: Any = CONFIGS[env_id]
+    for part in path.split("."):
+        default = getattr(default, part)
+    factor = st.floats(0.01, 100.0)
+    if isinstance(default, bool) or isinstance(default, str):
+        return st.just(default)
+    if isinstance(default, int):
+        return factor.map(lambda f: max(0, round(default * f)))
+    if isinstance(default, float):
+        return factor.map(lambda f: default * f)
+    if isinstance(default, tuple):
+        scaled = st.tuples(*[factor for _ in default])
+        return scaled.map(lambda fs: tuple(sorted(d * f for d, f in zip(default, fs, strict=True))))
+    return st.just(default)
+
+
+@st.composite
+def _overrides(draw: st.DrawFn) -> tuple[str, dict[str, Any]]:
+    env_id = draw(st.sampled_from(sorted(FIELDS)))
+    paths = draw(st.lists(st.sampled_from(FIELDS[env_id]), min_size=1, max_size=3, unique=True))
+    overrides = SMALL[env_id]
+    for path in paths:
+        value = draw(st.one_of(VALUES, _near_default(env_id, path), _near_default(env_id, path)))
+        overrides = _merge(overrides, _nested(path, value))
+    return env_id, overrides
+
+
 @settings(max_examples=1000 if LONG else 80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.sampled_from(sorted(FIELDS)).flatmap(lambda e: st.tuples(st.just(e), st.sampled_from(FIELDS[e]))), VALUES)
-def test_fuzzed_configs_build_a_sound_env_or_are_refused_naming_the_field(env_field, value):
-    env_id, path = env_field
-    overrides = _merge(SMALL[env_id], _nested(path, value))
+@given(_overrides())
+def test_fuzzed_configs_build_a_sound_env_or_are_refused_naming_the_field(drawn):
+    env_id, overrides = drawn
     try:
         env = navrl.make_vec(env_id, num_envs=2, **overrides)
     except ValueError as err:
@@ -179,7 +213,7 @@ def test_fuzzed_configs_build_a_sound_env_or_are_refused_naming_the_field(env_fi
     except SpawnError as err:  # terrain too rough for the start tilt: found by the spawn, at reset (see module doc)
         assert "\n" not in str(err) and re.match(r"\w+Config: no ", str(err)), str(err)
         return
-    for _ in range(5):
+    for _ in range(10):
         env.step(env.action_space.sample())
 
 
