@@ -142,6 +142,15 @@ _number = st.one_of(
     st.integers(-(10**400), 10**400),
     st.integers(-5, 2000),
 )
+
+
+def _numpy_scalar(v: float) -> np.generic:
+    if isinstance(v, float):
+        with np.errstate(over="ignore"):  # 1e300 as float32: inf, a value to refuse
+            return np.float32(v)
+    return np.int64(max(min(v, 2**62), -(2**62)))
+
+
 VALUES = st.one_of(
     _number,
     st.booleans(),
@@ -149,7 +158,7 @@ VALUES = st.one_of(
     st.text(max_size=3),
     st.tuples(_number, _number),
     st.lists(st.floats(-100.0, 100.0), max_size=5),
-    _number.map(lambda v: np.float32(v) if isinstance(v, float) else np.int64(max(min(v, 2**62), -(2**62)))),
+    _number.map(_numpy_scalar),
 )
 
 

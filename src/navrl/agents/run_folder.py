@@ -393,6 +393,31 @@ def _csv_text(rows: list[list[str]]) -> str:
     return buffer.getvalue()
 
 
+
+
+def tensorboard_writer(folder: Path, steps: int) -> Any:
+    """SB3's TensorBoard writer for ``folder``; a run resumed at ``steps`` purges what its earlier event
+    files logged after that step (a kill after the checkpoint left them: their steps come again), so
+    every tag's steps run on from the checkpoint, each once (TensorBoard's ``purge_step``)."""
+    from stable_baselines3.common.logger import TensorBoardOutputFormat
+    from torch.utils.tensorboard import SummaryWriter
+
+    writer = TensorBoardOutputFormat(str(folder))
+    if steps > 0:
+        writer.writer.close()
+        writer.writer = SummaryWriter(log_dir=str(folder), purge_step=steps + 1)
+    return writer
+
+
+def once_in_tensorboard(logger: Any) -> None:
+    """The final dump shares the last rollout's step: TensorBoard gets only its evaluation, not the step
+    count or the last update's ``train/`` values a second time at that step (progress.csv merges them)."""
+    for key in logger.name_to_value:
+        if key != "eval/success_rate":
+            excluded = logger.name_to_excluded.get(key) or ()
+            logger.name_to_excluded[key] = (*excluded, "tensorboard")
+
+
 __all__ = [
     "CHECKPOINTS",
     "FORMAT",
@@ -400,9 +425,11 @@ __all__ = [
     "ProgressWriter",
     "clean_run",
     "latest_checkpoint",
+    "once_in_tensorboard",
     "read_progress",
     "remove_stale",
     "run_lock",
+    "tensorboard_writer",
     "truncate_progress",
     "write_checkpoint",
 ]

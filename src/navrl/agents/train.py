@@ -49,9 +49,11 @@ from navrl.agents.run_folder import (
     ProgressWriter,
     clean_run,
     latest_checkpoint,
+    once_in_tensorboard,
     read_progress,
     remove_stale,
     run_lock,
+    tensorboard_writer,
     truncate_progress,
     write_checkpoint,
 )
@@ -274,7 +276,8 @@ def train(
         model, venv = _start(config, out, resume=resume)
         record = {"config": asdict(config), "navrl_version": navrl.__version__, "git_commit": git_commit()}
         atomic_write_text(out / "config.yaml", yaml.safe_dump(record, sort_keys=False))
-        writers = [ProgressWriter(out / "progress.csv", CSV_COLUMNS), _tensorboard(out / "tb", model.num_timesteps)]
+        tensorboard = tensorboard_writer(out / "tb", model.num_timesteps)  # resumed: what came after purged
+        writers = [ProgressWriter(out / "progress.csv", CSV_COLUMNS), tensorboard]
         model.set_logger(Logger(str(out), writers))
         callback = _RunCallback(config, out, venv, evaluator, progress=progress)
         callback.best = _best_so_far(out) if model.num_timesteps else -math.inf  # a resumed run keeps its best
@@ -327,29 +330,6 @@ def _resume(config: TrainConfig, out: Path, checkpoint: Checkpoint) -> tuple[Any
             )
     truncate_progress(out / "progress.csv", checkpoint.steps)
     return model, venv
-
-
-def _tensorboard(folder: Path, steps: int) -> Any:
-    """SB3's TensorBoard writer for ``folder``; a run resumed at ``steps`` purges what its earlier event
-    files logged after that step (a kill after the checkpoint left them: their steps come again), so
-    every tag's steps run on from the checkpoint, each once (TensorBoard's ``purge_step``)."""
-    from stable_baselines3.common.logger import TensorBoardOutputFormat
-    from torch.utils.tensorboard import SummaryWriter
-
-    writer = TensorBoardOutputFormat(str(folder))
-    if steps > 0:
-        writer.writer.close()
-        writer.writer = SummaryWriter(log_dir=str(folder), purge_step=steps + 1)
-    return writer
-
-
-def _once_in_tensorboard(logger: Any) -> None:
-    """The final dump shares the last rollout's step: TensorBoard gets only its evaluation, not the step
-    count or the last update's ``train/`` values a second time at that step (progress.csv merges them)."""
-    for key in logger.name_to_value:
-        if key != "eval/success_rate":
-            excluded = logger.name_to_excluded.get(key) or ()
-            logger.name_to_excluded[key] = (*excluded, "tensorboard")
 
 
 def _best_so_far(out: Path) -> float:
@@ -497,7 +477,7 @@ class _RunCallback:
         if self.evaluator is not None:
             self.evaluate(model)
             model.logger.record("time/total_timesteps", model.num_timesteps)
-            _once_in_tensorboard(model.logger)
+            once_in_tensorboard(model.logger)
             model.logger.dump(model.num_timesteps)
 
 
