@@ -393,8 +393,6 @@ def _csv_text(rows: list[list[str]]) -> str:
     return buffer.getvalue()
 
 
-
-
 def tensorboard_writer(folder: Path, steps: int) -> Any:
     """SB3's TensorBoard writer for ``folder``; a run resumed at ``steps`` purges what its earlier event
     files logged after that step (a kill after the checkpoint left them: their steps come again), so
