@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 import navrl
 from navrl.core.composed import SpawnError
 from navrl.core.config import available_memory_bytes, check_memory, check_range, format_bytes
+from navrl.core.terms import step_limit
 from navrl.envs.lidar_nav import LidarNavConfig
 from navrl.envs.moose import MooseConfig
 from navrl.envs.rough_terrain import RoughTerrainConfig
@@ -29,6 +30,26 @@ SMALL: dict[str, dict[str, Any]] = {
     M: {"sensing": "zero", "terrain": {"size_m": 40.0, "cell_m": 0.5}, "goal_distance_m": (5.0, 10.0)},
     L: {"sensing": "range-10"},
 }
+
+
+@pytest.mark.parametrize(
+    ("env_id", "overrides", "pattern"),
+    [
+        ("navrl/IndoorExplore-v0", {"camera": {"hfov_deg": 5e-324}}, r"CameraConfig\.hfov_deg must be in \[1, 170\]"),
+        ("navrl/UAVGoalNav-v0", {"drone": {"model": {"dt_s": 5e-324}}}, r"MultirotorConfig\.dt_s must be in \[0\.0001"),
+        ("navrl/WaypointNav3D-v0", {"voxel_m": 5e-324}, r"WaypointNav3DConfig\.voxel_m must be in \[0\.01, 1\]"),
+        ("navrl/UAVGoalNav-v0", {"drone": {"model": {"dt_s": True}}}, r"UAVGoalNavConfig\.drone\.model\.dt_s must be"),
+    ],
+)  # fmt: skip
+def test_tiny_values_of_the_drone_envs_are_refused_naming_the_field(env_id, overrides, pattern):
+    """Regression (found by probing every field of these envs): ZeroDivisionError, OverflowError."""
+    with pytest.raises(ValueError, match=pattern):
+        navrl.make_vec(env_id, num_envs=1, **overrides)
+
+
+def test_a_tiny_step_keeps_the_step_limit():
+    """Regression: a 5e-324 s drone step (IndoorExplore ``drone.step_duration_s``) was an OverflowError."""
+    assert step_limit(100, 10.0, 0.5) == 20 and step_limit(100, 10.0, 5e-324) == 100 and step_limit(100, 0.1, 1.0) == 1
 
 
 @pytest.mark.parametrize(

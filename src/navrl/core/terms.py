@@ -137,5 +137,8 @@ def step_limit(max_episode_steps: Any, max_time_s: float, step_s: float) -> Any:
     A value that is not an integer >= 1 passes through unchanged, for the core's check to name it.
     """
     if isinstance(max_episode_steps, int | np.integer) and max_episode_steps >= 1:
-        return min(int(max_episode_steps), max(1, round(max_time_s / step_s)))
+        steps = max_time_s / step_s  # inf for a 5e-324 s step: the step limit holds
+        if not steps < max_episode_steps:
+            return int(max_episode_steps)
+        return max(1, round(steps))
     return max_episode_steps

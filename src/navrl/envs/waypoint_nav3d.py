@@ -163,7 +163,7 @@ class WaypointNav3DConfig:
     (:data:`START_HEIGHTS`: office 1.1 m -> 1.125 m, under the monitors' 1.2 m tops and over the desks and
     chairs; maze 1.0 m, the code's flight level -> 1.125 m; floorplan 1.6 m -> 1.625 m)."""
     voxel_m: float = 0.25
-    """Voxel edge of the validity rule and the privileged planner [m] (one move), in (0, 1]."""
+    """Voxel edge of the validity rule and the privileged planner [m] (one move), in [0.01, 1]."""
     waypoints_per_episode: int = 0
     """K > 0: the K-th termination ends the episode (the test sets: 1); 0: only collisions and the time limit."""
     correct_reward: float = 5.0
@@ -179,7 +179,7 @@ class WaypointNav3DConfig:
         check_nested(self)
         check_range(f"{name}.invalid_prob", self.invalid_prob, 0.0, 1.0)
         check_range(f"{name}.reach_radius_m", self.reach_radius_m, 0.0, 5.0, low_open=True)
-        check_range(f"{name}.voxel_m", self.voxel_m, 0.0, 1.0, low_open=True)
+        check_range(f"{name}.voxel_m", self.voxel_m, 0.01, 1.0)  # 5e-324: an OverflowError
         if self.start_height_m is not None:
             check_range(f"{name}.start_height_m", self.start_height_m, 0.0, 100.0, low_open=True)
         k = self.waypoints_per_episode

@@ -64,7 +64,7 @@ class MultirotorConfig:
     integrator: str = "rk4"
     """'rk4' (Runge-Kutta-Munthe-Kaas, order 4) or 'euler' (semi-implicit, order 1)."""
     dt_s: float = 0.004
-    """Physics substep [s], in (0, 0.05] (seed 001: 250 Hz)."""
+    """Physics substep [s], in [0.0001, 0.05] (seed 001: 250 Hz)."""
     mass_kg: float = 1.5
     """m [kg], in (0, 1000]."""
     inertia_kgm2: tuple[float, float, float] = (0.029125, 0.029125, 0.055225)
@@ -86,7 +86,7 @@ class MultirotorConfig:
         name = type(self).__name__
         check_choice(f"{name}.mode", self.mode, MODES)
         check_choice(f"{name}.integrator", self.integrator, INTEGRATORS)
-        check_range(f"{name}.dt_s", self.dt_s, 0.0, 0.05, low_open=True)
+        check_range(f"{name}.dt_s", self.dt_s, 1e-4, 0.05)  # 5e-324 s: infinitely many substeps
         check_range(f"{name}.mass_kg", self.mass_kg, 0.0, 1000.0, low_open=True)
         _check_triple(f"{name}.inertia_kgm2", self.inertia_kgm2, 0.0, True)
         _check_triple(f"{name}.inertia_products_kgm2", self.inertia_products_kgm2, -math.inf, False)

@@ -75,7 +75,7 @@ class CameraConfig:
     width: int = 64
     """Image columns [px], in [1, 512] (seed 001: 64)."""
     hfov_deg: float = ISAAC_HFOV_DEG
-    """Horizontal field of view [deg], in (0, 170]. The seed gives none: Isaac Lab's pinhole default
+    """Horizontal field of view [deg], in [1, 170]. The seed gives none: Isaac Lab's pinhole default
     (47.2 deg) here, 90 as the wide option; the vertical one follows from the aspect (square pixels)."""
     max_range_m: float = 4.0
     """Depth truncation [m], > 0 (at most 100): farther pixels read this and count as no return (seed 001: 4)."""
@@ -89,7 +89,7 @@ class CameraConfig:
             v = getattr(self, field)
             if not isinstance(v, int | np.integer) or isinstance(v, bool) or not 1 <= v <= 512:
                 raise ValueError(f"{name}.{field} must be an integer in [1, 512]; got {v!r}")
-        check_range(f"{name}.hfov_deg", self.hfov_deg, 0.0, 170.0, low_open=True)
+        check_range(f"{name}.hfov_deg", self.hfov_deg, 1.0, 170.0)  # 5e-324: an infinite focal length
         check_range(f"{name}.max_range_m", self.max_range_m, 0.0, 100.0, low_open=True)
         if self.label_range_m is not None:
             check_range(f"{name}.label_range_m", self.label_range_m, self.max_range_m, 1000.0)
