@@ -17,11 +17,12 @@ from hypothesis import strategies as st
 
 import navrl
 from navrl.core.composed import SpawnError
-from navrl.core.config import available_memory_bytes, check_memory, check_range, format_bytes
+from navrl.core.config import available_memory_bytes, check_int, check_memory, check_range, format_bytes
 from navrl.core.terms import step_limit
 from navrl.envs.lidar_nav import LidarNavConfig
 from navrl.envs.moose import MooseConfig
 from navrl.envs.rough_terrain import RoughTerrainConfig
+from navrl.worlds.pool import WorldPoolConfig
 
 LONG = os.environ.get("HYPOTHESIS_PROFILE") == "long"
 R, M, L = "navrl/RoughTerrain-v0", "navrl/Moose-v0", "navrl/LidarNav-v0"
@@ -133,6 +134,15 @@ def test_check_range_refuses_bools_and_huge_integers_and_accepts_numpy_numbers()
     for bad in bad_values:
         with pytest.raises(ValueError, match=r"^f must be in \[0, 1\]; got "):
             check_range("f", bad, 0.0, 1.0)
+
+
+def test_check_int_refuses_bools_floats_and_names_a_huge_integer_in_a_short_line():
+    check_int("n", np.int64(3), 1, 10)
+    for bad in (True, 3.0, 0, 11, "3"):
+        with pytest.raises(ValueError, match=r"^n must be an integer in \[1, 10\]; got "):
+            check_int("n", bad, 1, 10)
+    with pytest.raises(ValueError, match=r"^WorldPoolConfig\.size must be an integer in \[1, 1024\]; got 1000+\.\.\.$"):
+        WorldPoolConfig(size=10**400)
 
 
 def test_observation_check_names_the_row_and_the_field():

@@ -76,7 +76,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.composed import ComposedEnv, Recipe, Sensor
-from navrl.core.config import MAX_REWARD, build, check_choice, check_nested, check_range, replace
+from navrl.core.config import MAX_REWARD, build, check_choice, check_int, check_nested, check_range, replace
 from navrl.core.single import SingleEnv
 from navrl.core.terms import RewardTerm, TerminationTerm
 from navrl.robots.grid_yaw import GridYawRobot, GridYawVehicleConfig
@@ -140,8 +140,7 @@ class RoughTerrainConfig:
         check_range(f"{name}.max_tilt_deg", self.max_tilt_deg, 0.0, 90.0, low_open=True)
         # at least 1 deg: below it only flat ground would do, and none is left after the hills (5e-324 failed at reset)
         check_range(f"{name}.start_max_tilt_deg", self.start_max_tilt_deg, 1.0, max(1.0, self.max_tilt_deg))
-        if not isinstance(self.rings, int) or not 1 <= self.rings <= 1000:
-            raise ValueError(f"{name}.rings must be an integer in [1, 1000]; got {self.rings!r}")
+        check_int(f"{name}.rings", self.rings, 1, 1000)
         check_range(f"{name}.ring_spacing_m", self.ring_spacing_m, 0.0, size, low_open=True)
         check_range(f"{name}.ring_reward", self.ring_reward, 0.0, MAX_REWARD)
         check_range(f"{name}.ring_alpha", self.ring_alpha, 1.0, 10.0)

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from navrl.core.config import check_memory, check_range
+from navrl.core.config import check_int, check_memory, check_range
 from navrl.worlds.generators import TerrainConfig, generate_terrain
 from navrl.worlds.terrain import HeightmapStack, Terrain
 
@@ -40,12 +40,8 @@ class WorldPoolConfig:
     """Seed of the worlds (independent of the episode seed, so test sets can name worlds)."""
 
     def __post_init__(self) -> None:
-        if not isinstance(self.size, int) or not 1 <= self.size <= 1024:
-            raise ValueError(f"WorldPoolConfig.size must be an integer in [1, 1024]; got {self.size!r}")
-        if not isinstance(self.refresh_every_steps, int) or self.refresh_every_steps < 0:
-            raise ValueError(
-                f"WorldPoolConfig.refresh_every_steps must be an integer >= 0; got {self.refresh_every_steps!r}"
-            )
+        check_int("WorldPoolConfig.size", self.size, 1, 1024)  # a bool or 10**400 named in one short line
+        check_int("WorldPoolConfig.refresh_every_steps", self.refresh_every_steps, 0)
         check_range("WorldPoolConfig.seed", self.seed, 0, 2**63 - 1)
 
 
