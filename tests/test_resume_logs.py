@@ -1,6 +1,5 @@
 """Issue 23: TensorBoard after a resume, and the SB3 face's step_async checks."""
 
-import shutil
 import warnings
 
 import numpy as np
@@ -23,23 +22,27 @@ def _tb_steps(run):
 
 
 def test_tensorboard_steps_run_on_from_the_checkpoint_after_a_resume(tmp_path):
-    """A run killed after its checkpoint at 6 rollouts had logged up to 8 to TensorBoard: the resume
-    logs 7 and 8 again; every tag's steps must still increase strictly (no restart at 0, no duplicates)."""
+    """A run killed after its checkpoint at 2 rollouts had logged rollouts 3 and 4 to TensorBoard: the
+    resume logs them again; every tag's steps must still increase strictly (no restart at 0, no duplicates)."""
+    from torch.utils.tensorboard import SummaryWriter
+
+    run = tmp_path / "run"
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ahead = tmp_path / "ahead"
-        train(_config(timesteps=8 * ROLLOUT), ahead, progress=False, evaluator=Scores())
-        run = tmp_path / "run"
-        train(_config(), run, progress=False, evaluator=Scores())  # checkpoint at 6 rollouts
-        shutil.rmtree(run / "tb")
-        shutil.copytree(ahead / "tb", run / "tb")  # what the killed run had logged: up to 8 rollouts
-        train(_config(timesteps=8 * ROLLOUT), run, resume=True, progress=False, evaluator=Scores())
+        train(_config(timesteps=2 * ROLLOUT), run, progress=False, evaluator=Scores())  # checkpoint at 2 rollouts
+        killed = SummaryWriter(str(run / "tb"))  # what the killed run had logged after it
+        for step in (3 * ROLLOUT, 4 * ROLLOUT):
+            for tag in ("time/fps", "eval/success_rate", "train/approx_kl"):
+                killed.add_scalar(tag, 0.0, step)
+        killed.close()
+        train(_config(timesteps=4 * ROLLOUT), run, resume=True, progress=False, evaluator=Scores())
     steps = _tb_steps(run)
-    assert "eval/success_rate" in steps and "time/fps" in steps
+    assert {"eval/success_rate", "time/fps", "train/approx_kl"} <= set(steps)
     for tag, seen in steps.items():
         assert seen == sorted(set(seen)), (tag, seen)  # strictly increasing: no duplicate, no restart
-    assert steps["time/fps"] == [k * ROLLOUT for k in range(1, 9)]
-    assert steps["eval/success_rate"][-1] == 8 * ROLLOUT  # the final evaluation, once
+    assert steps["time/fps"] == [k * ROLLOUT for k in range(1, 5)]
+    assert steps["eval/success_rate"] == [ROLLOUT, 2 * ROLLOUT, 3 * ROLLOUT, 4 * ROLLOUT]  # the final ones once
+    assert steps["train/approx_kl"][-1] == 4 * ROLLOUT  # the last update's values once at the last step
 
 
 @pytest.fixture
