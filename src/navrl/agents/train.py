@@ -49,9 +49,11 @@ from navrl.agents.run_folder import (
     ProgressWriter,
     clean_run,
     latest_checkpoint,
+    once_in_tensorboard,
     read_progress,
     remove_stale,
     run_lock,
+    tensorboard_writer,
     truncate_progress,
     write_checkpoint,
 )
@@ -254,7 +256,7 @@ def train(
     a config with an ``eval_test_set`` needs one (see :class:`Evaluator`), one without takes none.
     """
     import torch
-    from stable_baselines3.common.logger import Logger, TensorBoardOutputFormat
+    from stable_baselines3.common.logger import Logger
 
     out = Path(out)
     if config.eval_test_set and evaluator is None:
@@ -274,7 +276,8 @@ def train(
         model, venv = _start(config, out, resume=resume)
         record = {"config": asdict(config), "navrl_version": navrl.__version__, "git_commit": git_commit()}
         atomic_write_text(out / "config.yaml", yaml.safe_dump(record, sort_keys=False))
-        writers = [ProgressWriter(out / "progress.csv", CSV_COLUMNS), TensorBoardOutputFormat(str(out / "tb"))]
+        tensorboard = tensorboard_writer(out / "tb", model.num_timesteps)  # resumed: what came after purged
+        writers = [ProgressWriter(out / "progress.csv", CSV_COLUMNS), tensorboard]
         model.set_logger(Logger(str(out), writers))
         callback = _RunCallback(config, out, venv, evaluator, progress=progress)
         callback.best = _best_so_far(out) if model.num_timesteps else -math.inf  # a resumed run keeps its best
@@ -474,6 +477,7 @@ class _RunCallback:
         if self.evaluator is not None:
             self.evaluate(model)
             model.logger.record("time/total_timesteps", model.num_timesteps)
+            once_in_tensorboard(model.logger)
             model.logger.dump(model.num_timesteps)
 
 
