@@ -68,6 +68,7 @@ nav:
       - guide/rainbow-lstm.md
       - guide/worlds.md
       - guide/benchmarks.md
+      - guide/bad-input.md
       - guide/architecture.md
   - Command line: cli.md
   - API reference:
