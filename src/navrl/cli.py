@@ -9,7 +9,8 @@
 - ``navrl testset generate|show NAME``: regenerate or describe a shipped test set.
 - ``navrl train``: train an agent (presets, overrides, a scenario by name, checkpoints, ``--resume``),
   the one training path; ``navrl plot``: training curves of run folders; ``navrl export RUN --name
-  NAME``: a run's best (or ``--model final``) agent with its training record, the one shipping path.
+  NAME``: a run's best (or ``--model final``) agent with its training record, the one shipping path;
+  ``navrl export RUN --onnx [OUT]`` / ``navrl export --agent NAME --onnx [OUT]``: its ONNX model.
 - ``navrl envs``: the table of registered environments.
 - ``navrl terrain``: generate a terrain, print its statistics and save its heatmap.
 
@@ -85,6 +86,13 @@ def main(argv: list[str] | None = None) -> int:
         "(warned about, not refused), e.g. --env-option dynamics=quadrotor --transfer dynamics",
     )
     ev.add_argument("--trajectories", type=int, default=4, help="cases whose paths are plotted")
+    ev.add_argument(
+        "--video",
+        type=int,
+        default=0,
+        metavar="N",
+        help="MP4 and GIF of the first N cases per method: OUT/videos/<method>/case-<k>.mp4|.gif",
+    )
     ev.add_argument("--out", type=Path, default=None, help="run folder (default runs/eval-<test set>)")
 
     tr = sub.add_parser("train", help="train an agent on the batched env (presets + overrides, checkpoints, resume)")
@@ -149,8 +157,17 @@ def main(argv: list[str] | None = None) -> int:
         description="The one way agents are shipped: navrl export RUN --name NAME writes "
         "src/navrl/agents/shipped/NAME.zip from the run's best_model.zip (or --model final).",
     )
-    export.add_argument("run", type=Path, help="run folder of navrl train")
-    export.add_argument("--name", required=True, help="agent name (the file is NAME.zip)")
+    export.add_argument("run", type=Path, nargs="?", default=None, help="run folder of navrl train")
+    export.add_argument("--name", default=None, help="agent name (the file is NAME.zip)")
+    export.add_argument("--agent", default=None, help="with --onnx: a shipped agent's name or an agent file")
+    export.add_argument(
+        "--onnx",
+        nargs="?",
+        const="",
+        default=None,
+        metavar="OUT",
+        help="write the ONNX model of the run's agent (default RUN/best_model.onnx) or of --agent (default NAME.onnx)",
+    )
     export.add_argument("--out", type=Path, default=None, help="folder (default: the package's shipped agents)")
     export.add_argument(
         "--model",
@@ -172,9 +189,13 @@ def main(argv: list[str] | None = None) -> int:
             return _testset(args)
         if args.command == "train":
             return _train(args)
+        if args.command == "export" and (args.onnx is not None or args.agent is not None):
+            return _export_onnx(args)
         if args.command == "export":
             from navrl.agents.agent_file import SHIPPED_DIR, export_agent
 
+            if args.run is None or args.name is None:
+                raise ValueError("navrl export RUN --name NAME ships a run's agent (or give --onnx [OUT])")
             _writable_folder(args.out or SHIPPED_DIR)
             path = export_agent(args.run, args.name, args.out or SHIPPED_DIR, model=args.model, label=args.label)
             print(f"wrote {path}")
@@ -192,6 +213,29 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as err:  # a full disk, a folder gone: what was saved before it stays (atomic writes)
         print(f"navrl {args.command}: error: {err}", file=sys.stderr)
         return 1
+
+
+def _export_onnx(args: argparse.Namespace) -> int:
+    """``navrl export RUN --onnx [OUT]`` / ``navrl export --agent NAME --onnx [OUT]``: the agent's ONNX model."""
+    from navrl.agents.agent_file import resolve_agent
+    from navrl.agents.onnx_export import export_agent_onnx
+
+    if (args.run is None) == (args.agent is None):
+        raise ValueError("--onnx needs a run folder or --agent NAME (one of the two)")
+    if args.onnx is None:
+        raise ValueError("--agent is for --onnx: navrl export --agent NAME --onnx [OUT]")
+    if args.agent is not None:
+        source = resolve_agent(args.agent)
+        default = Path(f"{source.stem}.onnx")
+    else:
+        source = args.run / f"{args.model}_model.zip"
+        if not source.is_file():
+            raise ValueError(f"{args.run} has no {source.name} (--model final exports the last model)")
+        default = source.with_suffix(".onnx")
+    out = Path(args.onnx) if args.onnx else default
+    _writable_folder(out.parent)
+    print(f"wrote {export_agent_onnx(source, out)}")
+    return 0
 
 
 def _writable_folder(path: Path, flag: str = "--out") -> None:
@@ -275,6 +319,8 @@ def _demo(args: argparse.Namespace) -> int:
 
 def _eval(args: argparse.Namespace, argv: list[str] | None) -> int:
     out = args.out or Path("runs") / f"eval-{Path(args.test_set).stem}"
+    if args.video < 0:
+        raise ValueError(f"--video must be >= 0 (cases recorded per method); got {args.video}")
     _writable_folder(out)
     command = "navrl " + " ".join(argv if argv is not None else sys.argv[1:])
     from navrl.agents.train import parse_overrides
@@ -291,7 +337,10 @@ def _eval(args: argparse.Namespace, argv: list[str] | None) -> int:
         scenarios=args.scenario,
         env_options=options,
         transfer=tuple(args.transfer),
+        videos=args.video,
     )
+    if args.video:
+        print(f"videos of the first {args.video} cases per method in {out / 'videos'}/")
     print(f"report in {out}/")
     return 0
 
@@ -309,6 +358,7 @@ def _run_evaluations(
     scenarios: list[str] | None = None,
     env_options: dict[str, Any] | None = None,
     transfer: tuple[str, ...] = (),
+    videos: int = 0,
 ) -> None:
     """Evaluate every spec (in every scenario: planners in each, agents in their own), print and write the tables."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
@@ -340,6 +390,8 @@ def _run_evaluations(
                     trajectories=trajectories,
                     on_case=partial(_advance, bar, task),
                     transfer=transfer,
+                    videos=videos,
+                    video_dir=out,
                 )
             )
     print_tables(evaluations, test_set.name, seed003=full_tables, env_id=test_set.env_id)

@@ -164,7 +164,9 @@ class ComposedEnv(BatchedEnv):
         self.travelled = np.zeros(n)
         """Distance driven in the current episode [m]."""
         self.reward_terms: dict[str, NDArray[np.float32]] = {}
-        self._trail: list[tuple[float, float]] = []
+        self.trail_rows: tuple[int, ...] = ()
+        """Rows whose path is kept for rendering besides ``render_row`` (videos of several rows of one batch)."""
+        self._trails: dict[int, list[tuple[float, float]]] = {}
         for part in (self.worlds, self.robot, *self.sensors, *self.maps.values(), *recipe.monitors):
             part.bind(self)
 
@@ -211,8 +213,10 @@ class ComposedEnv(BatchedEnv):
             s.reset(self, rows)
         for mp in self.maps.values():
             mp.reset(self, rows)
-        if self.render_mode is not None and self.render_row in rows:
-            self._trail = [(float(self.pose[self.render_row, 0]), float(self.pose[self.render_row, 1]))]
+        if self.render_mode is not None:
+            for r in self._tracked():
+                if r in rows:
+                    self._trails[r] = [(float(self.pose[r, 0]), float(self.pose[r, 1]))]
 
     def _begin_episodes(self, rows: NDArray[np.int64]) -> None:
         """Hook before the world draw of new episodes (a curriculum sets its stage here)."""
@@ -268,7 +272,8 @@ class ComposedEnv(BatchedEnv):
         reward, self.reward_terms = compute_rewards(self._rewards, state)
         self._end_step(state, terminated)
         if self.render_mode is not None:
-            self._trail.append((float(pose[self.render_row, 0]), float(pose[self.render_row, 1])))
+            for r in self._tracked():
+                self._trails.setdefault(r, []).append((float(pose[r, 0]), float(pose[r, 1])))
         return reward, terminated
 
     def _end_step(self, state: TaskState, terminated: NDArray[np.bool_]) -> None:
@@ -377,10 +382,14 @@ class ComposedEnv(BatchedEnv):
         info["goal_tolerance_m"] = self.recipe.goal_tolerance_m
         return info
 
+    def _tracked(self) -> set[int]:
+        return {int(self.render_row), *(int(r) for r in self.trail_rows)}
+
     def trail(self, row: int) -> NDArray[np.float64]:
-        """The path of ``row`` in this episode for rendering (the rendered row's only; else its position)."""
-        if row == self.render_row and self._trail:
-            return np.asarray(self._trail)
+        """The path of ``row`` in this episode for rendering (``render_row``'s and ``trail_rows``' only;
+        else its position)."""
+        if row in self._tracked() and self._trails.get(row):
+            return np.asarray(self._trails[row])
         return self.pose[row : row + 1, :2]
 
 

@@ -23,6 +23,7 @@ import copy
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -147,8 +148,14 @@ def evaluate(
     stuck_radius_m: float = 1.0,
     on_case: Callable[[EpisodeRecord], None] | None = None,
     transfer: tuple[str, ...] = (),
+    videos: int = 0,
+    video_dir: str | Path | None = None,
 ) -> Evaluation:
     """Run ``policy`` once on every case of ``test_set`` (all cases in one batch).
+
+    ``videos``: the first ``videos`` cases are rendered every step (``render()``: robot, trail, goal,
+    what it senses) into ``video_dir/videos/<method>/case-<k>.mp4`` and ``.gif``
+    (:func:`navrl.viz.video.video_stem`; needs the ``video`` extra).
 
     ``sensing``: the env's sensing (an agent's own when None; else the env's or scenario's).
     ``transfer``: env config fields (dotted) an agent is deliberately run with other values of than
@@ -166,7 +173,12 @@ def evaluate(
     if max_episode_steps is None:  # the env's registered time limit
         max_episode_steps = gym.spec(test_set.env_id).max_episode_steps
     options = env_options(test_set, sensing, overrides, trained)
-    env = navrl.make_vec(test_set.env_id, num_envs=n, max_episode_steps=max_episode_steps, **options)
+    if not isinstance(videos, int) or videos < 0:
+        raise ValueError(f"videos must be an integer >= 0; got {videos!r}")
+    if videos and video_dir is None:
+        raise ValueError("videos > 0 needs a video_dir to write them into")
+    render = {"render_mode": "rgb_array"} if videos else {}
+    env = navrl.make_vec(test_set.env_id, num_envs=n, max_episode_steps=max_episode_steps, **options, **render)
     if transfer:
         _check_transfer(env, test_set.env_id, transfer)
     if check is not None:
@@ -176,6 +188,8 @@ def evaluate(
         config = env_config_of(env)
         check(test_set.env_id, env.single_observation_space, config, fixed=fixed, options=options, transfer=transfer)
     env.autoreset = False
+    if videos:
+        env.trail_rows = tuple(range(min(videos, n)))  # type: ignore[attr-defined]  # their paths are drawn
     outcomes = env_outcomes(env)
     metric_names = env_metric_names(env)
     obs, _ = env.reset(seed=test_set.seed, options=test_set.options())
@@ -188,6 +202,7 @@ def evaluate(
     records: list[EpisodeRecord | None] = [None] * n
     name = getattr(policy, "name", type(policy).__name__)
     recent = np.repeat(start[None], stuck_window, axis=0)
+    recorder = _Recorder(env, min(videos, n), video_dir, name, options.get("scenario")) if videos else None
     t = 0
     while active.any():
         t0 = time.perf_counter()
@@ -201,6 +216,8 @@ def evaluate(
             if active[i]:
                 paths[i].append(now[i])
         ended = (terminated | truncated) & active
+        if recorder is not None:
+            recorder.frame(active)
         if ended.any():
             final = step_info["final_info"]
             for i in np.flatnonzero(ended).tolist():
@@ -224,6 +241,8 @@ def evaluate(
                 if on_case is not None:
                     on_case(record)
             active &= ~ended
+    if recorder is not None:
+        recorder.close()
     meta = getattr(policy, "meta", None) if check is not None else None
     return Evaluation(
         method=name,
@@ -238,3 +257,27 @@ def evaluate(
         agent=getattr(getattr(policy, "path", None), "stem", "") if meta is not None else "",
         algo=str(meta.get("algo", "")) if meta is not None else "",
     )
+
+
+class _Recorder:
+    """The videos of the first ``k`` rows of an evaluation batch, one frame per step while a row runs."""
+
+    def __init__(self, env: Any, k: int, folder: str | Path | None, method: str, scenario: Any) -> None:
+        from navrl.viz.video import EpisodeVideo, video_stem
+
+        self.env = env
+        label = f"{method}-{scenario}" if scenario else method
+        fps = float(env.metadata.get("render_fps", 15))
+        self.videos = [EpisodeVideo(video_stem(Path(str(folder)), label, i), fps=fps) for i in range(k)]
+        self.frame(np.ones(env.num_envs, bool))
+
+    def frame(self, active: NDArray[np.bool_]) -> None:
+        """A frame of every recorded row that ran this step (its last one shows where it ended)."""
+        for i, video in enumerate(self.videos):
+            if active[i]:
+                self.env.render_row = i
+                video.append(self.env.render())
+
+    def close(self) -> None:
+        for video in self.videos:
+            video.close()
