@@ -164,3 +164,35 @@ def test_cli_exports_a_shipped_agent_and_refuses_bad_input(tmp_path: Path, capsy
     (tmp_path / "junk.onnx").write_bytes(b"not a model")
     with pytest.raises(ValueError, match="not an ONNX model"):
         onnx_meta(tmp_path / "junk.onnx")
+
+
+def test_the_onnx_example_drives_the_env_as_the_torch_agent_does(tmp_path: Path) -> None:
+    """examples/onnx_drive.py, run as a user runs it, without torch: the episode the agent drives in torch."""
+    import subprocess
+    import sys
+
+    model = tmp_path / "agent.onnx"
+    assert main(["export", "--agent", "rainbow-lstm-zero", "--onnx", str(model)]) == 0
+    script = Path(__file__).parents[1] / "examples" / "onnx_drive.py"
+    probe = (
+        "import runpy, sys; sys.argv = sys.argv[1:]; runpy.run_path(sys.argv[0], run_name='__main__'); "
+        "assert 'torch' not in sys.modules, 'the example imported torch'"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", probe, str(script), str(model), "--episodes", "1", "--seed", "4"],
+        capture_output=True, text=True, timeout=300, check=False,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    import gymnasium as gym
+
+    from navrl.agents.agent_file import AgentPolicy
+
+    policy = AgentPolicy("rainbow-lstm-zero")
+    env = gym.make("navrl/RoughTerrain-v0", sensing="zero", **policy.env_options)  # as the example makes it
+    obs, info = env.reset(seed=4)
+    steps, terminated, truncated = 0, False, False
+    while not (terminated or truncated):
+        action = policy.act(obs[None], {"new_episode": np.array([steps == 0])})[0]
+        obs, _, terminated, truncated, info = env.step(action)
+        steps += 1
+    assert f"episode 0: {info['outcome']} after {steps} steps" in done.stdout
