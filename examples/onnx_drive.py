@@ -43,7 +43,7 @@ for episode in range(args.episodes):
             feed = {"obs": obs[None]}
         if state:  # recurrent: the state in, and episode_start (0: the state was zeroed at reset)
             feed |= state | {"episode_start": np.zeros(1, np.float32)}
-        out = dict(zip(meta["outputs"], session.run(None, feed)))
+        out = dict(zip(meta["outputs"], session.run(None, feed), strict=True))
         state = {k: out[f"{k}_out"] for k in state}
         obs, reward, terminated, truncated, info = env.step(out["action"][0])
         total, steps, done = total + float(reward), steps + 1, terminated or truncated
