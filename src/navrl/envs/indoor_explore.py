@@ -430,7 +430,8 @@ class IndoorExploreEnv(ComposedEnv):
 
     def _render_row(self, row: int) -> NDArray[np.uint8]:
         """The row's map (unknown grey, walls of the plan darker, traversable white, obstacles blue), its trail
-        and the drone (black, heading red), +y up, 6 px per map cell."""
+        and the drone (black, heading red), the depth camera's rays (middle image row) orange, +y up, 6 px per
+        map cell."""
         grid, c, px = self.map.grid[row], self.map.config.cell_m, 6
         k = round(c / CELL_M)
         tall = self.worlds.plan(self, row).heights >= self.config.drone.flight_height_m  # type: ignore[attr-defined]
@@ -440,6 +441,10 @@ class IndoorExploreEnv(ComposedEnv):
         rgb[grid == OBSTACLE] = (40, 80, 200)
         img = rgb.repeat(px, 0).repeat(px, 1)
         scale = px / c
+        from navrl.viz.sensing import RAY, draw_segments, sensed
+
+        rays = sensed(self, row).rays * scale  # the depth camera's rays, (K, 2, 2) px as (col, row)
+        draw_segments(img, rays[:, 0, ::-1], rays[:, 1, ::-1], RAY)
         for x, y in self.trail(row):
             img[min(int(y * scale), img.shape[0] - 1), min(int(x * scale), img.shape[1] - 1)] = (120, 120, 120)
         x, y, yaw = self.pose[row]

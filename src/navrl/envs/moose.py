@@ -337,6 +337,7 @@ class MooseEnv(ComposedEnv):
 
     def _render_row(self, row: int) -> NDArray[np.uint8]:
         from navrl.viz.render import render_navigation
+        from navrl.viz.sensing import sensed
 
         c = self.config
         return render_navigation(
@@ -347,6 +348,7 @@ class MooseEnv(ComposedEnv):
             ring_radii=np.array([c.goal_tolerance_m]),
             goal_tolerance=c.goal_tolerance_m,
             footprint=(c.vehicle.length_m, c.vehicle.width_m),
+            sensed=sensed(self, row),
         )
 
 

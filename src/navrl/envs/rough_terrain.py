@@ -233,6 +233,7 @@ class RoughTerrainEnv(ComposedEnv):
 
     def _render_row(self, row: int) -> NDArray[np.uint8]:
         from navrl.viz.render import render_navigation
+        from navrl.viz.sensing import sensed
 
         c = self.config
         return render_navigation(
@@ -243,6 +244,7 @@ class RoughTerrainEnv(ComposedEnv):
             ring_radii=c.goal_tolerance_m + c.ring_spacing_m * np.arange(1, c.rings + 1, dtype=np.float64),
             goal_tolerance=c.goal_tolerance_m,
             footprint=(c.vehicle.length_m, c.vehicle.width_m),
+            sensed=sensed(self, row),
         )
 
 

@@ -449,7 +449,7 @@ class UAVGoalNavEnv(ComposedEnv):
 
     def _render_row(self, row: int) -> NDArray[np.uint8]:
         """Top view of the row's hall (+y up, 4 px per cell): floor white, obstacle grey, goal sphere red,
-        trail grey, drone black with its heading red."""
+        trail grey, drone black with its heading red, the camera's rays (middle image row) orange."""
         c = self.config.world
         px = 4
         heights = self.worlds.stack.heights[self.world[row]]  # type: ignore[attr-defined]
@@ -463,6 +463,10 @@ class UAVGoalNavEnv(ComposedEnv):
             iy, ix = int((y - y0) * scale), int((x - x0) * scale)
             img[max(0, iy - r_px) : max(0, iy + r_px + 1), max(0, ix - r_px) : max(0, ix + r_px + 1)] = color
 
+        from navrl.viz.sensing import RAY, draw_segments, sensed
+
+        rays = (sensed(self, row).rays - np.array([x0, y0])) * scale  # camera rays, (K, 2, 2) px as (col, row)
+        draw_segments(img, rays[:, 0, ::-1], rays[:, 1, ::-1], RAY)
         gx, gy = self.goal[row]
         dot(float(gx), float(gy), round(self.config.goal_tolerance_m * scale), (220, 40, 40))
         for x, y in self.trail(row):

@@ -313,18 +313,29 @@ class WaypointExploreEnv(ComposedEnv):
 
     def _render_row(self, row: int) -> NDArray[np.uint8]:
         """The flight layer of the row's map (unknown dark blue, seen light blue, visited green, occupied red,
-        as the seed's Fig. 4.6) and the drone (black), +y up, 4 px per voxel."""
-        vm = self.map.config
+        as the seed's Fig. 4.6), the waypoints flown (white), the crop the policy observes (orange square)
+        and the drone (black), +y up, 4 px per voxel."""
+        from navrl.viz.sensing import RAY, draw_segments
+
+        vm, px = self.map.config, 4
         iz = int((self.height[row] - self.map.origin_m[row, 2]) // vm.cell_z_m)
         img = np.zeros((*self.map.cells.shape[2:], 3), np.uint8)
         img[:] = (25, 25, 112)
         img[self.map.has_state("visible", row)[iz]] = (176, 196, 222)
         img[self.map.has_state("visited", row)[iz]] = (50, 205, 50)
         img[self.map.has_state("occupied", row)[iz]] = (220, 30, 30)
-        ix = int((self.pose[row, 0] - self.map.origin_m[row, 0]) // vm.cell_xy_m)
-        iy = int((self.pose[row, 1] - self.map.origin_m[row, 1]) // vm.cell_xy_m)
-        img[iy, ix] = 0
-        return np.ascontiguousarray(img.repeat(4, 0).repeat(4, 1)[::-1])
+        img = img.repeat(px, 0).repeat(px, 1)
+        scale = px / vm.cell_xy_m
+        path = (self.trail(row)[:, ::-1] - self.map.origin_m[row, 1::-1]) * scale  # (row, col) px
+        draw_segments(img, path[:-1], path[1:], (255, 255, 255))
+        iy, ix = ((self.pose[row, 1::-1] - self.map.origin_m[row, 1::-1]) * scale).astype(int)
+        half = 0.5 * vm.crop_xy * px
+        corners = np.array(
+            [[iy - half, ix - half], [iy - half, ix + half], [iy + half, ix + half], [iy + half, ix - half]]
+        )
+        draw_segments(img, corners, np.roll(corners, -1, axis=0), RAY)
+        img[max(0, iy - 2) : iy + 3, max(0, ix - 2) : ix + 3] = 0
+        return np.ascontiguousarray(img[::-1])
 
 
 def make_single(**kwargs: Any) -> SingleEnv:

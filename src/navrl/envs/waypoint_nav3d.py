@@ -325,7 +325,8 @@ class WaypointNav3DEnv(ComposedEnv):
 
     def _render_row(self, row: int) -> NDArray[np.uint8]:
         """Top view of the row's plan (+y up, 4 px per 0.1 m): white floor, grey by height, the waypoint green
-        (valid) or red (invalid), the trail grey, the drone black with its heading red."""
+        (valid) or red (invalid), the trail grey, the drone black with its heading red, the camera's rays
+        (middle image row) orange."""
         worlds: FlightWorlds = self.worlds  # type: ignore[assignment]
         h = worlds.stack.heights[self.world[row]][::2, ::2]
         grey = (255 - 150 * np.clip(h / worlds.ceiling_m, 0, 1)).astype(np.uint8)
@@ -337,6 +338,10 @@ class WaypointNav3DEnv(ComposedEnv):
             iy, ix = int((y - y0) * scale), int((x - x0) * scale)
             img[max(0, iy - r) : max(0, iy + r + 1), max(0, ix - r) : max(0, ix + r + 1)] = color
 
+        from navrl.viz.sensing import RAY, draw_segments, sensed
+
+        rays = (sensed(self, row).rays - np.array([x0, y0])) * scale  # camera rays, (K, 2, 2) px as (col, row)
+        draw_segments(img, rays[:, 0, ::-1], rays[:, 1, ::-1], RAY)
         gx, gy = self.goal[row]
         dot(float(gx), float(gy), 3, (40, 180, 40) if self.tracker.valid[row] else (220, 40, 40))
         for x, y in self.trail(row):

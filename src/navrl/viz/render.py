@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from navrl.viz.sensing import Sensed
 from navrl.worlds.terrain import Terrain
 
 
@@ -19,11 +20,13 @@ def render_navigation(
     footprint: tuple[float, float],
     size_px: int = 480,
     cmap: str = "viridis",
+    sensed: Sensed | None = None,
 ) -> NDArray[np.uint8]:
     """A ``(size_px, size_px, 3)`` uint8 frame of the square window around the goal that holds the vehicle.
 
     Terrain heights as a heatmap (perceptually uniform ``cmap``), the reward rings in white, the
-    goal's success radius in red, the trail in orange and the vehicle as a white arrow.
+    goal's success radius in red, the trail in orange and the vehicle as a white arrow; ``sensed``
+    (:func:`navrl.viz.sensing.sensed`): the lidar's rays and the patch's outline in orange.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -47,6 +50,13 @@ def render_navigation(
     for r in ring_radii:
         ax.add_patch(Circle((cx, cy), r, fill=False, color="white", lw=0.6, alpha=0.5))
     ax.add_patch(Circle((cx, cy), goal_tolerance, color="red", alpha=0.8))
+    if sensed is not None:
+        from matplotlib.collections import LineCollection
+
+        if len(sensed.rays):
+            ax.add_collection(LineCollection(list(sensed.rays), colors="orange", linewidths=0.5, alpha=0.7))
+        for outline in sensed.outlines:
+            ax.add_patch(Polygon(outline, closed=True, fill=False, ec="orange", lw=1.0))
     if len(trail) > 1:
         ax.plot(trail[:, 0], trail[:, 1], color="orange", lw=1.2)
     length, width = footprint
