@@ -5,7 +5,8 @@
   000's table and writes the report (records, tables, plots) to ``--out``; then the Moose agents
   with Greedy and A* on ``moose-10x10`` (``--out/moose-10x10``) and the LidarNav agents with DWA on
   ``lidar-nav-100`` (``--out/lidar-nav-100``).
-- ``navrl eval``: policies on a test set, both seeds' tables, a report folder.
+- ``navrl eval``: policies on a test set, both seeds' tables, a report folder; ``--video N``: MP4 and GIF of
+  the first N cases per method in ``OUT/videos/<method>/case-<k>.mp4|.gif``.
 - ``navrl testset generate|show NAME``: regenerate or describe a shipped test set.
 - ``navrl train``: train an agent (presets, overrides, a scenario by name, checkpoints, ``--resume``),
   the one training path; ``navrl plot``: training curves of run folders; ``navrl export RUN --name

@@ -11,6 +11,9 @@ A timeout is reported as ``stuck`` when the robot stayed within ``stuck_radius_m
 position for the last ``stuck_window`` steps (seed 003's stuck detection: "minimal displacement
 over a defined window"); the env itself does not end episodes for it.
 
+With ``videos=N`` the first N cases are rendered every step (robot, trail, goal, what it senses) into
+``video_dir/videos/<method>/case-<k>.mp4`` and ``.gif`` (:mod:`navrl.viz.video`; ``navrl eval --video N``).
+
 A trained agent runs in the env it was trained in: its sensing and its scenario (LidarNav's seed
 002 scenarios) are taken where the caller gives none, and ``AgentPolicy.check_env`` then refuses
 an env that still differs (another scenario given explicitly, another sensing, vehicle, ...) and
