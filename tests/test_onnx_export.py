@@ -161,6 +161,11 @@ def test_cli_exports_a_shipped_agent_and_refuses_bad_input(tmp_path: Path, capsy
     assert main(["export", "--agent", "ppo-zero"]) == 2
     assert main(["export", str(tmp_path), "--onnx"]) == 2  # no best_model.zip there
     assert "has no best_model.zip" in capsys.readouterr().err
+    run = tmp_path / "run"  # a run folder's best_model.zip is an agent file like a shipped one
+    run.mkdir()
+    (run / "final_model.zip").write_bytes(resolve_agent("ppo-zero").read_bytes())
+    assert main(["export", str(run), "--model", "final", "--onnx"]) == 0
+    assert onnx_meta(run / "final_model.onnx")["algo"] == "ppo"
     (tmp_path / "junk.onnx").write_bytes(b"not a model")
     with pytest.raises(ValueError, match="not an ONNX model"):
         onnx_meta(tmp_path / "junk.onnx")
