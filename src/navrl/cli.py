@@ -160,8 +160,11 @@ def main(argv: list[str] | None = None) -> int:
     )
     export.add_argument("--label", default=None, help="name recorded in the file, printed by tables (default NAME)")
 
+    _add_ecosystem_parsers(sub)
     args = parser.parse_args(argv)
     try:
+        if args.command in ECOSYSTEM_COMMANDS:
+            return _ecosystem(args)
         if args.command == "demo":
             return _demo(args)
         if args.command == "envs":
@@ -270,6 +273,9 @@ def _demo(args: argparse.Namespace) -> int:
             [*agents, "dwa"], "lidar-nav-100", None, 0, lidar, "navrl demo", scenarios=list(LIDAR_DEMO_AGENTS)
         )
         print(f"lidar-nav-100 table in {lidar}/")
+    from navrl.eval.html_report import write_html_report
+
+    print(f"HTML report (open in a browser): {write_html_report(out)}")
     return 0
 
 
@@ -584,6 +590,46 @@ def _terrain(args: argparse.Namespace) -> int:
     plot_slope_histogram(terrain, path=slope_path)
     print(f"wrote {args.out} and {slope_path}")
     return 0
+
+
+ECOSYSTEM_COMMANDS = ("zoo-hyperparams", "report", "sweep")
+"""Issue 22's subcommands: RL Zoo hyperparameter files, the HTML report, Ray Tune sweeps."""
+
+
+def _add_ecosystem_parsers(sub: Any) -> None:
+    zoo = sub.add_parser(
+        "zoo-hyperparams",
+        help="write RL Zoo 3 hyperparameter files (one per algorithm) generated from navrl's presets",
+        description="Writes OUT/<algo>.yml for rl_zoo3.train; train with: python -m rl_zoo3.train --algo ppo "
+        "--env navrl-zoo/RoughTerrain-ppo-local-ahead-v0 --gym-packages navrl.agents.zoo -conf OUT/ppo.yml",
+    )
+    zoo.add_argument("out", type=Path, help="folder for the files")
+    report = sub.add_parser(
+        "report",
+        help="one self-contained HTML file of an evaluation or training folder (tables, curves, videos, replays)",
+    )
+    report.add_argument(
+        "dir", type=Path, help="folder of navrl eval --out or navrl train --out (or one holding several)"
+    )
+    report.add_argument("--out", type=Path, default=None, help="HTML file (default DIR/report.html)")
+
+
+def _ecosystem(args: argparse.Namespace) -> int:
+    if args.command == "zoo-hyperparams":
+        from navrl.agents.zoo import write_zoo_hyperparams
+
+        _writable_folder(args.out, "OUT")
+        for path in write_zoo_hyperparams(args.out):
+            print(f"wrote {path}")
+        return 0
+    if args.command == "report":
+        from navrl.eval.html_report import write_html_report
+
+        if args.out is not None:
+            _writable_folder(args.out.parent, "--out's folder")
+        print(f"wrote {write_html_report(args.dir, args.out)}")
+        return 0
+    raise AssertionError(args.command)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,8 @@ LidarNav seed 002's table per scenario.
 method), per table ``summary_seed000.csv|md`` / ``summary_seed003.csv|md`` (``table.csv|md``
 for seed 002), ``results.json`` (every table's rows under its name, and the command), and for
 the terrain envs ``success.png`` (success rate per method) and ``trajectories.png`` (every
-method's path over the terrain for the first few cases). Methods that see the whole map are
+method's path over the terrain for the first few cases) and ``replays.json`` (every step of those
+cases' paths, for ``navrl report``'s replay viewer: :mod:`navrl.eval.replays`). Methods that see the whole map are
 marked "(full map)".
 """
 
@@ -27,6 +28,7 @@ import numpy as np
 
 from navrl.core.io import atomic_write_json, atomic_write_text
 from navrl.eval.evaluate import Evaluation
+from navrl.eval.replays import write_replays
 from navrl.eval.tables import SEED000, SEED003, SEED003_METRICS, TableSpec, label, tables_for
 
 __all__ = [
@@ -171,6 +173,7 @@ def write_report(
         _plot_success(out / "success.png", results[SEED000.name])
     if terrain_of is not None and any(ev.trajectories for ev in evaluations):
         _plot_trajectories(out / "trajectories.png", evaluations, test_set, terrain_of)
+    write_replays(out, evaluations, test_set, terrain_of)  # every step of those cases, for navrl report's viewer
     return out
 
 
