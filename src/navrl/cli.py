@@ -612,6 +612,15 @@ def _add_ecosystem_parsers(sub: Any) -> None:
         "dir", type=Path, help="folder of navrl eval --out or navrl train --out (or one holding several)"
     )
     report.add_argument("--out", type=Path, default=None, help="HTML file (default DIR/report.html)")
+    sweep = sub.add_parser(
+        "sweep",
+        help="a hyperparameter search over navrl train with Ray Tune (ASHA on validation success; navrl[sweep])",
+        description="CONFIG.yaml: env, algo, sensing, timesteps, set, search, num_samples, max_concurrent, asha "
+        "(see navrl.eval.sweep). Writes OUT/results.csv|md and OUT/best_config.yaml.",
+    )
+    sweep.add_argument("config", type=Path, help="sweep config (YAML)")
+    sweep.add_argument("--address", default=None, help="join this Ray cluster (default: a local Ray)")
+    sweep.add_argument("--out", type=Path, default=None, help="folder (default runs/sweep-<CONFIG stem>)")
 
 
 def _ecosystem(args: argparse.Namespace) -> int:
@@ -628,6 +637,14 @@ def _ecosystem(args: argparse.Namespace) -> int:
         if args.out is not None:
             _writable_folder(args.out.parent, "--out's folder")
         print(f"wrote {write_html_report(args.dir, args.out)}")
+        return 0
+    if args.command == "sweep":
+        from navrl.eval.sweep import load_sweep_config, run_sweep
+
+        out = args.out or Path("runs") / f"sweep-{args.config.stem}"
+        _writable_folder(out)
+        result = run_sweep(load_sweep_config(args.config), out, address=args.address)
+        print(f"best: {result['best']['best']}\nretrain: {result['best']['command']}\nresults in {out}/")
         return 0
     raise AssertionError(args.command)
 
