@@ -11,7 +11,7 @@ Format (version 1)::
                        "runs": [{"method": LABEL, "outcome": O, "xy_cm": [x0, y0, x1, y1, ...]}, ...]}}}
 
 Positions are whole centimetres, flattened (x, y per step; step 0 is the start): ~10 bytes a step.
-The map (terrain envs: the height map, viridis) covers the paths' bounding box plus 4 m, at most
+The map (terrain envs: the height map, viridis) covers the square around the paths plus 4 m, at most
 :data:`MAP_PIXELS` on a side.
 """
 
@@ -73,7 +73,9 @@ def replay_data(evaluations: Sequence[Any], test_set: Any, terrain_of: Any = Non
             xy = np.rint(path * 100.0).astype(np.int64).ravel().tolist()
             runs.append({"method": label(ev), "outcome": outcome, "xy_cm": xy})
         every = np.concatenate(points)
-        lo, hi = every.min(axis=0) - MARGIN_M, every.max(axis=0) + MARGIN_M
+        centre = (every.min(axis=0) + every.max(axis=0)) / 2
+        half = (every.max(axis=0) - every.min(axis=0)).max() / 2 + MARGIN_M  # a square window: the canvas is one
+        lo, hi = centre - half, centre + half
         picture = _map(terrain_of(case.world), lo, hi) if terrain_of is not None else None
         cases[str(k)] = {
             "world": int(case.world),
