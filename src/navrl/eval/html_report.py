@@ -266,7 +266,7 @@ def build_report(folder: str | Path) -> str:
     """The HTML text of the report of ``folder`` (``ValueError`` when it holds no evaluation or run)."""
     folder = Path(folder)
     if not folder.is_dir():
-        raise ValueError(f"navrl report: {folder} is not a folder")
+        raise ValueError(f"{folder} is not a folder")
     sections = _sections(folder)
     if not sections:
         raise ValueError(
