@@ -369,7 +369,8 @@ def test_cli_eval_runs_agents_in_their_scenario_and_planners_in_each(tmp_path, c
         ("no-obstacles", "SAC", "lidar-nav-sac-no-obstacles"), ("no-obstacles", "DWA", ""), ("lidar-15", "DWA", "")
     ]  # fmt: skip
     assert rows[0]["paired"][0]["baseline"] == "dwa" and rows[1]["paired"] == []
-    assert {p.name for p in out.iterdir()} == {"episodes.jsonl", "results.json", "table.csv", "table.md"}
+    # replays.json: every step of the --trajectories cases (default 4), for navrl report's viewer (issue 22)
+    assert {p.name for p in out.iterdir()} == {"episodes.jsonl", "results.json", "replays.json", "table.csv", "table.md"}
     assert (
         "| scenario | method | success (%) | collision (%) | out of bounds (%) | timeout (%) |"
         in (out / "table.md").read_text()

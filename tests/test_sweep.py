@@ -63,13 +63,12 @@ def test_two_tiny_trials_in_a_local_ray(tmp_path: Path, capsys: pytest.CaptureFi
         progress = read_progress(Path(row["folder"]) / "progress.csv")
         column = progress[0].index("eval/success_rate")
         logged = [float(r[column]) for r in progress[1:] if r[column] != ""]
-        assert all(0.0 <= s <= 1.0 for s in logged)
+        reported = int(row["evaluations"])
+        assert 1 <= reported <= len(logged) <= 2 and all(0.0 <= s <= 1.0 for s in logged)
+        assert math.isclose(float(row["best_val_success"]), max(logged[:reported]))
+        assert math.isclose(float(row["last_val_success"]), logged[reported - 1])
         if row["status"] == "finished":  # periodic at 512 steps, final at 1,024
-            assert int(row["evaluations"]) == len(logged) == 2 and int(row["timesteps"]) == 1024
-            assert math.isclose(float(row["best_val_success"]), max(logged))
-            assert math.isclose(float(row["last_val_success"]), logged[-1])
-        else:  # stopped by ASHA at its first rung: that score is reported, the run ends before logging it
-            assert int(row["evaluations"]) == 1 and len(logged) <= 1
+            assert reported == len(logged) == 2 and int(row["timesteps"]) == 1024
     best = yaml.safe_load((out / "best_config.yaml").read_text())
     assert best["best"]["best_val_success"] == max(float(r["best_val_success"]) for r in rows)
     assert best["config"]["hyperparams"]["learning_rate"] == best["best"]["hyperparams.learning_rate"]

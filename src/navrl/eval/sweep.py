@@ -166,21 +166,34 @@ def _space(sweep: SweepConfig) -> dict[str, Any]:
 
 
 class _ReportingEvaluator:
-    """A run's selection evaluator that also reports each score to Ray Tune (ASHA decides on it)."""
+    """A run's selection evaluator that also reports its scores to Ray Tune (ASHA decides on them).
+
+    Each score is reported one evaluation late (at the next evaluation, the last one after the run
+    returns): ASHA may end a trial inside ``tune.report``, and by then the run has logged the reported
+    score to its ``progress.csv`` (which happens after the evaluator returns). A stopped trial loses only
+    the score it had not reported yet; ASHA decides one evaluation period later than it could."""
 
     def __init__(self, inner: Any) -> None:
         self.inner = inner
+        self.pending: dict[str, Any] | None = None
 
     @property
     def set_name(self) -> str:
         return str(self.inner.set_name)
 
     def __call__(self, model: Any, meta: dict[str, Any]) -> float:
+        score = float(self.inner(model, meta))
+        self.flush()
+        self.pending = {METRIC: score, "timesteps": int(meta["timesteps"])}
+        return score
+
+    def flush(self) -> None:
+        """Report the score held back, if any."""
         from ray import tune
 
-        score = float(self.inner(model, meta))
-        tune.report({METRIC: score, "timesteps": int(meta["timesteps"])})
-        return score
+        if self.pending is not None:
+            pending, self.pending = self.pending, None
+            tune.report(pending)
 
 
 def _trainable(params: dict[str, Any], sweep: SweepConfig, out: Path) -> None:
@@ -194,7 +207,9 @@ def _trainable(params: dict[str, Any], sweep: SweepConfig, out: Path) -> None:
     if evaluator is None:
         raise ValueError("a sweep needs evaluations: eval_test_set must not be ''")
     run = out / "trials" / tune.get_context().get_trial_id()
-    train(config, run, progress=False, evaluator=_ReportingEvaluator(evaluator))
+    reporting = _ReportingEvaluator(evaluator)
+    train(config, run, progress=False, evaluator=reporting)
+    reporting.flush()  # the final evaluation's score, logged by now
 
 
 def run_sweep(sweep: SweepConfig, out: str | Path, *, address: str | None = None) -> dict[str, Any]:
@@ -213,8 +228,7 @@ def run_sweep(sweep: SweepConfig, out: str | Path, *, address: str | None = None
 
     training_evaluator(probe)  # a test set or a bad set name fails here
     rungs = -(-sweep.timesteps // probe.eval_every)  # reports of a finished trial: the periodic ones and the final one
-    # max_t one past a finished trial's last report: ASHA then never ends a trial at its final evaluation, which
-    # would stop it before the run logs that score and returns (a trial stopped at a lower rung loses that row)
+    # max_t one past a finished trial's last report, so that ASHA itself ends no trial for reaching it
     asha = {"max_t": rungs + 1, **sweep.asha}
     address = address if address is not None else sweep.address
     if not ray.is_initialized():
