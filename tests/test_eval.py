@@ -370,7 +370,8 @@ def test_cli_eval_runs_agents_in_their_scenario_and_planners_in_each(tmp_path, c
     ]  # fmt: skip
     assert rows[0]["paired"][0]["baseline"] == "dwa" and rows[1]["paired"] == []
     # replays.json: every step of the --trajectories cases (default 4), for navrl report's viewer (issue 22)
-    assert {p.name for p in out.iterdir()} == {"episodes.jsonl", "results.json", "replays.json", "table.csv", "table.md"}
+    written = {"episodes.jsonl", "results.json", "replays.json", "table.csv", "table.md"}
+    assert {p.name for p in out.iterdir()} == written
     assert (
         "| scenario | method | success (%) | collision (%) | out of bounds (%) | timeout (%) |"
         in (out / "table.md").read_text()
