@@ -178,8 +178,11 @@ def main(argv: list[str] | None = None) -> int:
     )
     export.add_argument("--label", default=None, help="name recorded in the file, printed by tables (default NAME)")
 
+    _add_ecosystem_parsers(sub)
     args = parser.parse_args(argv)
     try:
+        if args.command in ECOSYSTEM_COMMANDS:
+            return _ecosystem(args)
         if args.command == "demo":
             return _demo(args)
         if args.command == "envs":
@@ -315,6 +318,9 @@ def _demo(args: argparse.Namespace) -> int:
             [*agents, "dwa"], "lidar-nav-100", None, 0, lidar, "navrl demo", scenarios=list(LIDAR_DEMO_AGENTS)
         )
         print(f"lidar-nav-100 table in {lidar}/")
+    from navrl.eval.html_report import write_html_report
+
+    print(f"HTML report (open in a browser): {write_html_report(out)}")
     return 0
 
 
@@ -637,6 +643,63 @@ def _terrain(args: argparse.Namespace) -> int:
     plot_slope_histogram(terrain, path=slope_path)
     print(f"wrote {args.out} and {slope_path}")
     return 0
+
+
+ECOSYSTEM_COMMANDS = ("zoo-hyperparams", "report", "sweep")
+"""Issue 22's subcommands: RL Zoo hyperparameter files, the HTML report, Ray Tune sweeps."""
+
+
+def _add_ecosystem_parsers(sub: Any) -> None:
+    zoo = sub.add_parser(
+        "zoo-hyperparams",
+        help="write RL Zoo 3 hyperparameter files (one per algorithm) generated from navrl's presets",
+        description="Writes OUT/<algo>.yml for rl_zoo3.train; train with: python -m rl_zoo3.train --algo ppo "
+        "--env navrl-zoo/RoughTerrain-ppo-local-ahead-v0 --gym-packages navrl.agents.zoo -conf OUT/ppo.yml",
+    )
+    zoo.add_argument("out", type=Path, help="folder for the files")
+    report = sub.add_parser(
+        "report",
+        help="one self-contained HTML file of an evaluation or training folder (tables, curves, videos, replays)",
+    )
+    report.add_argument(
+        "dir", type=Path, help="folder of navrl eval --out or navrl train --out (or one holding several)"
+    )
+    report.add_argument("--out", type=Path, default=None, help="HTML file (default DIR/report.html)")
+    sweep = sub.add_parser(
+        "sweep",
+        help="a hyperparameter search over navrl train with Ray Tune (ASHA on validation success; navrl[sweep])",
+        description="CONFIG.yaml: env, algo, sensing, timesteps, set, search, num_samples, max_concurrent, asha "
+        "(see navrl.eval.sweep). Writes OUT/results.csv|md and OUT/best_config.yaml.",
+    )
+    sweep.add_argument("config", type=Path, help="sweep config (YAML)")
+    sweep.add_argument("--address", default=None, help="join this Ray cluster (default: a local Ray)")
+    sweep.add_argument("--out", type=Path, default=None, help="folder (default runs/sweep-<CONFIG stem>)")
+
+
+def _ecosystem(args: argparse.Namespace) -> int:
+    if args.command == "zoo-hyperparams":
+        from navrl.agents.zoo import write_zoo_hyperparams
+
+        _writable_folder(args.out, "OUT")
+        for path in write_zoo_hyperparams(args.out):
+            print(f"wrote {path}")
+        return 0
+    if args.command == "report":
+        from navrl.eval.html_report import write_html_report
+
+        if args.out is not None:
+            _writable_folder(args.out.parent, "--out's folder")
+        print(f"wrote {write_html_report(args.dir, args.out)}")
+        return 0
+    if args.command == "sweep":
+        from navrl.eval.sweep import load_sweep_config, run_sweep
+
+        out = args.out or Path("runs") / f"sweep-{args.config.stem}"
+        _writable_folder(out)
+        result = run_sweep(load_sweep_config(args.config), out, address=args.address)
+        print(f"best: {result['best']['best']}\nretrain: {result['best']['command']}\nresults in {out}/")
+        return 0
+    raise AssertionError(args.command)
 
 
 if __name__ == "__main__":
