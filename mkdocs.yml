@@ -69,6 +69,7 @@ nav:
       - guide/worlds.md
       - guide/benchmarks.md
       - guide/bad-input.md
+      - guide/ecosystem.md
       - guide/architecture.md
   - Command line: cli.md
   - API reference:
