@@ -116,5 +116,5 @@ def test_the_report_works_in_a_real_browser(folders: Path, tmp_path: Path) -> No
         browser.close()
     assert errors == []
     assert (tmp_path / "report.png").stat().st_size > 10_000
-    if os.environ.get("NAVRL_SCREENSHOT_DIR"):  # the docs' picture: NAVRL_SCREENSHOT_DIR=docs-drafts pytest ...
+    if os.environ.get("NAVRL_SCREENSHOT_DIR"):  # the docs' picture: NAVRL_SCREENSHOT_DIR=docs/assets pytest ...
         shutil.copy(tmp_path / "report.png", Path(os.environ["NAVRL_SCREENSHOT_DIR"]) / "report-screenshot.png")
