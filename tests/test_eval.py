@@ -350,8 +350,10 @@ def test_an_agent_runs_in_the_env_it_was_trained_in_or_is_refused():
     import navrl
 
     rebuilt = trained_env_config(terrain.meta)
-    assert rebuilt == env_config_of(navrl.make_vec("navrl/RoughTerrain-v0", num_envs=1, sensing="zero",
-                                                   pool={"size": 8, "refresh_every_steps": 20000}))  # fmt: skip
+    today = env_config_of(navrl.make_vec("navrl/RoughTerrain-v0", num_envs=1, sensing="zero",
+                                         pool={"size": 8, "refresh_every_steps": 20000}))  # fmt: skip
+    assert rebuilt == {key: today[key] for key in rebuilt}  # fields gained since (issue 20's dynamics) aside
+    assert set(today) - set(rebuilt) <= {"dynamics", "physics"}
     assert trained_env_config({**terrain.meta, "env_config": {"sensing": "x"}}) == {"sensing": "x"}
 
 

@@ -98,8 +98,8 @@ def test_presets_set_the_seed_models_and_explicit_fields_win() -> None:
     [
         ({"camera": {"height": 0}}, r"CameraConfig\.height must be an integer in \[1, 512\]; got 0"),
         ({"camera": {"width": 513}}, r"CameraConfig\.width must be an integer in \[1, 512\]; got 513"),
-        ({"camera": {"hfov_deg": 171.0}}, r"CameraConfig\.hfov_deg must be in \(0, 170\]; got 171\.0"),
-        ({"camera": {"hfov_deg": 0.0}}, r"CameraConfig\.hfov_deg must be in \(0, 170\]; got 0\.0"),
+        ({"camera": {"hfov_deg": 171.0}}, r"CameraConfig\.hfov_deg must be in \[1, 170\]; got 171\.0"),
+        ({"camera": {"hfov_deg": 0.0}}, r"CameraConfig\.hfov_deg must be in \[1, 170\]; got 0\.0"),
         ({"camera": {"max_range_m": 0.0}}, r"CameraConfig\.max_range_m must be in \(0, 100\]; got 0\.0"),
         ({"map": {"cell_m": 0.3}}, r"IndoorExploreConfig\.map\.cell_m must be a whole number of 0\.05 m render cells"),
         ({"map": {"cell_m": 2.4}}, r"OccupancyGrid2DConfig\.cell_m must be in \(0, 2\]; got 2\.4"),
