@@ -115,12 +115,6 @@ def test_training_selects_on_the_validation_set_unless_told_otherwise():
 
 REPORTED_ON = {"rough-terrain-100", "rough-terrain-1000", "moose-10x10", "lidar-nav-100"}
 """The sets the committed tables report."""
-SELECTED_ON_THEIR_TEST_SET = {
-    # issue 15: kept as the best periodic evaluation on rough-terrain-100, the set Table I reported;
-    # their files predate the `selected_on` record. Retrained agents leave this list.
-    "rainbow-lstm-immediate-no-attention", "rainbow-lstm-local-ahead-no-attention",
-    "rainbow-lstm-local-centered-no-attention", "rainbow-lstm-zero-no-attention",
-}  # fmt: skip
 FINAL_MODELS = {  # shipped as the last model of their run: not selected on any set
     "moose-a2c-paper", "moose-ppo", "moose-ppo-no-curriculum", "lidar-nav-ppo-lidar-15",
     "lidar-nav-ppo-lidar-15-down-10", "lidar-nav-ppo-no-obstacles", "lidar-nav-ppo-range-15",
@@ -131,9 +125,6 @@ FINAL_MODELS = {  # shipped as the last model of their run: not selected on any 
 @pytest.mark.parametrize("path", sorted(SHIPPED_DIR.glob("*.zip")), ids=lambda p: p.stem)
 def test_no_shipped_agent_was_selected_on_a_set_its_table_reports(path):
     meta = read_meta(path)
-    if path.stem in SELECTED_ON_THEIR_TEST_SET:  # the known offenders, until retrained: nothing hides them
-        assert "selected_on" not in meta
-        return
     if path.stem in FINAL_MODELS and "selected_on" not in meta:
         assert path.stem.startswith(("moose-", "lidar-nav-"))
         return
