@@ -307,8 +307,9 @@ def test_every_class_a_shipped_agent_names_resolves_to_the_split_modules() -> No
         for value in data.values():
             if isinstance(value, dict) and ":serialized:" in value:
                 Recorder(io.BytesIO(base64.b64decode(value[":serialized:"]))).load()
-    assert ("navrl.agents.rainbow_lstm", "RecurrentRainbowPolicy") in named
-    assert ("navrl.agents.rainbow_lstm", "SequenceReplayBuffer") in named
+    # every class a shipped zip names imported above; files saved before the split name the old module
+    # paths, which must stay the same classes (the identities below)
+    assert ("navrl.agents.rainbow_policies", "RecurrentRainbowPolicy") in named
     assert rainbow_lstm.RecurrentRainbowPolicy is rainbow_policies.RecurrentRainbowPolicy
     assert rainbow_lstm.MultiInputRecurrentRainbowPolicy is rainbow_policies.MultiInputRecurrentRainbowPolicy
     assert rainbow_lstm.SequenceReplayBuffer is replay.SequenceReplayBuffer

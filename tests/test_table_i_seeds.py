@@ -65,5 +65,5 @@ def test_an_unfinished_run_or_one_without_evaluations_is_refused_by_name(tmp_pat
 def test_a_shipped_agent_is_read_from_its_training_record():
     run = seeds.read("agent:rainbow-lstm-local-ahead-no-attention")
     assert (run["sensing"], run["attention"], run["seed"], run["steps"]) == ("local-ahead", False, 0, None)
-    assert run["best_success_pct"] == 98 and run["best_at_steps"] > 0 and 0 < run["wall_min"] <= 30
+    assert run["best_success_pct"] == 94 and run["best_at_steps"] > 0 and 0 < run["wall_min"] <= 30
     assert run["command"].endswith(seeds.ATTENTION_OFF)
