@@ -175,3 +175,27 @@ def test_fuzzed_overrides_resolve_or_fail_with_a_value_error(pairs):
         assert "\n" not in str(err)
     else:
         assert isinstance(config, TrainConfig)
+
+
+@pytest.mark.parametrize(
+    ("extra", "refused"),
+    [(["--set", "hyperparams.gamma=0.9"], "['hyperparams.gamma']"), (["--seed", "3"], "['--seed']")],
+)
+def test_a_resume_changing_what_is_learned_is_refused(run, tmp_path, capsys, extra, refused):
+    copy = tmp_path / "run"
+    shutil.copytree(run, copy)
+    assert main(["train", "--resume", "--no-progress", *extra, "--out", str(copy)]) == 2
+    assert f"it may change only --timesteps and --set max_minutes=, not {refused}" in _error(capsys)
+
+
+def test_a_finished_run_is_extended_by_a_resume_with_more_timesteps(run, tmp_path):
+    """``--resume --timesteps N`` continues a finished run to N steps on its saved config (a longer run)."""
+    from navrl.agents.agent_file import load_model
+
+    copy = tmp_path / "run"
+    shutil.copytree(run, copy)
+    assert main(["train", "--resume", "--no-progress", "--timesteps", "512", "--set", "max_minutes=5",
+                 "--out", str(copy)]) == 0  # fmt: skip
+    saved = yaml.safe_load((copy / "config.yaml").read_text())["config"]
+    assert (saved["timesteps"], saved["max_minutes"]) == (512, 5)
+    assert load_model(copy / "final_model.zip")[0].num_timesteps == 512

@@ -25,7 +25,7 @@ import argparse
 import json
 import sys
 import tempfile
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -117,7 +117,12 @@ def main(argv: list[str] | None = None) -> int:
         "--set", action="append", default=[], metavar="KEY=VALUE", help="override, e.g. hyperparams.gamma=0.995"
     )
     tr.add_argument("--out", type=Path, required=True, help="run folder")
-    tr.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
+    tr.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the run in --out from its last checkpoint, on its saved config; --timesteps and "
+        "--set max_minutes= may extend a finished or stopped run",
+    )
     tr.add_argument("--no-progress", action="store_true")
 
     pl = sub.add_parser("plot", help="training curves of one or several run folders in one figure")
@@ -490,7 +495,7 @@ def _train(args: argparse.Namespace) -> int:
 
     _writable_folder(args.out)
     if args.resume:
-        config = _saved_config(args.out / "config.yaml")
+        config = _extended(_saved_config(args.out / "config.yaml"), args)
     else:
         overrides = parse_overrides(args.set)
         for key in ("timesteps", "seed"):
@@ -527,6 +532,28 @@ def _saved_config(saved: Path) -> Any:
         return TrainConfig(**record["config"])
     except (ValueError, TypeError) as err:
         raise ValueError(f"cannot resume: {saved}: {err}") from None
+
+
+RESUME_OPTIONS = ("max_minutes",)
+"""The ``--set`` keys a ``--resume`` may change (besides ``--timesteps``): a budget, never what is learned."""
+
+
+def _extended(config: Any, args: argparse.Namespace) -> Any:
+    """The saved ``config`` with a resume's ``--timesteps`` and ``--set max_minutes=`` applied (a longer or
+    time-boxed continuation); any other option is refused, naming it: the run would change what it learns."""
+    from navrl.agents.train import parse_overrides
+
+    overrides = parse_overrides(args.set)
+    keys = [item.partition("=")[0].strip() for item in args.set]
+    refused = sorted(set(keys) - set(RESUME_OPTIONS)) + (["--seed"] if args.seed is not None else [])
+    if refused:
+        raise ValueError(
+            f"--resume continues the run on its saved config; it may change only --timesteps and --set "
+            f"{'/'.join(RESUME_OPTIONS)}=, not {refused}"
+        )
+    if args.timesteps is not None:
+        overrides["timesteps"] = args.timesteps
+    return replace(config, **overrides) if overrides else config
 
 
 def _train_sensing(env_id: str, sensing: str | None, overrides: dict[str, Any]) -> str:
