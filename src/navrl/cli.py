@@ -506,7 +506,10 @@ def _train(args: argparse.Namespace) -> int:
         config = resolve_config(args.env, args.algo, _train_sensing(args.env, args.sensing, overrides), overrides)
     print(yaml.safe_dump({"resolved config": asdict(config)}, sort_keys=False), end="")
     evaluator = training_evaluator(config)  # a bad or test-set selection set fails here, before training
-    final = train(config, args.out, resume=args.resume, progress=not args.no_progress, evaluator=evaluator)
+    teacher = _teacher(config)
+    final = train(
+        config, args.out, resume=args.resume, progress=not args.no_progress, evaluator=evaluator, teacher=teacher
+    )
     print(f"agent: {final}  (evaluate with: navrl eval --policy agent:{final})")
     return 0
 
@@ -532,6 +535,25 @@ def _saved_config(saved: Path) -> Any:
         return TrainConfig(**record["config"])
     except (ValueError, TypeError) as err:
         raise ValueError(f"cannot resume: {saved}: {err}") from None
+
+
+def _teacher(config: Any) -> Any:
+    """The policy ``hyperparams.teacher`` names for an imitation algorithm (``dagger``: one with a
+    ``set_teacher``), else None."""
+    from navrl.agents.algorithms import get_algorithm
+    from navrl.policies import make_policy
+
+    cls = get_algorithm(config.algo).cls
+    if not hasattr(cls, "set_teacher"):
+        return None
+    spec = config.hyperparams.get("teacher", cls.__init__.__kwdefaults__["teacher"])
+    teacher = make_policy(spec, seed=config.seed)[0]
+    options = config.hyperparams.get("teacher_options")
+    if options:
+        if not hasattr(teacher, "config"):
+            raise ValueError(f"hyperparams.teacher_options: teacher {spec!r} takes no config; got {options!r}")
+        teacher = type(teacher)(options)  # the planner's config class checks the fields, naming them
+    return teacher
 
 
 RESUME_OPTIONS = ("max_minutes",)

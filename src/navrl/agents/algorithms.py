@@ -43,6 +43,7 @@ def _register_builtin() -> None:
     from sb3_contrib import RecurrentPPO
     from stable_baselines3 import A2C, DQN, PPO, SAC
 
+    from navrl.agents.dagger import DAgger
     from navrl.agents.rainbow import Rainbow
     from navrl.agents.rainbow_lstm import RainbowLSTM
 
@@ -53,6 +54,7 @@ def _register_builtin() -> None:
     register_algorithm("recurrent-ppo", RecurrentPPO, off_policy=False, recurrent=True)
     register_algorithm("rainbow", Rainbow, off_policy=True, discrete_only=True)
     register_algorithm("rainbow-lstm", RainbowLSTM, off_policy=True, discrete_only=True, recurrent=True)
+    register_algorithm("dagger", DAgger, off_policy=False, discrete_only=True)  # imitation of a planner
 
 
 def get_algorithm(name: str) -> AlgorithmEntry:

@@ -249,11 +249,14 @@ def train(
     resume: bool = False,
     progress: bool = True,
     evaluator: Evaluator | None = None,
+    teacher: Any = None,
 ) -> Path:
     """Train (or resume) the run in folder ``out``; returns the path of the final agent file.
 
     ``evaluator`` runs the periodic and final evaluations (``best_model.zip`` is the best of them);
     a config with an ``eval_test_set`` needs one (see :class:`Evaluator`), one without takes none.
+    ``teacher``: the policy an imitation algorithm (``dagger``) learns from, resolved by the caller
+    from ``hyperparams.teacher`` (``navrl train`` does, with :func:`navrl.policies.make_policy`).
     """
     import torch
     from stable_baselines3.common.logger import Logger
@@ -274,6 +277,10 @@ def train(
     with run_lock(out):
         remove_stale(out)
         model, venv = _start(config, out, resume=resume)
+        if hasattr(model, "set_teacher"):
+            if teacher is None:
+                raise ValueError(f"algorithm {config.algo!r} imitates a teacher: train(..., teacher=policy) needs one")
+            model.set_teacher(teacher)
         record = {"config": asdict(config), "navrl_version": navrl.__version__, "git_commit": git_commit()}
         atomic_write_text(out / "config.yaml", yaml.safe_dump(record, sort_keys=False))
         tensorboard = tensorboard_writer(out / "tb", model.num_timesteps)  # resumed: what came after purged

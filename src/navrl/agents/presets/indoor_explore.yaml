@@ -55,3 +55,29 @@ recurrent-ppo:
       features_extractor_kwargs: {features: 64}
       lstm_hidden_size: 128
       n_lstm_layers: 1
+
+# DAgger (navrl.agents.dagger): the same network learns to act like the frontier explorer on its own
+# states. The teacher reads the drone's own map through planner_info and re-plans every step (its
+# action is then a function of the map, which the student sees as its crop); the student sees only
+# the observation. 32 rows x 128 steps = 4,096 labelled states per iteration; the teacher's share of the
+# actions starts at 1 and falls by 0.8 per iteration (3 % after 16 iterations, 65 k states).
+dagger:
+  num_envs: 32
+  torch_threads: 1
+  eval_every: 200000
+  checkpoint_every: 200000
+  hyperparams:
+    teacher: frontier
+    teacher_options: {replan: always}  # on indoor-explore-val: 96 % success in 483 steps, vs 93 % in 636 (replan: target)
+    beta: 1.0
+    beta_decay: 0.8
+    capacity: 300000
+    bc_epochs: 2.0
+    done_keep: 0.05
+    n_steps: 128
+    batch_size: 256
+    learning_rate: 3.0e-4
+    policy_kwargs:
+      net_arch: {pi: [128, 64], vf: [128, 64]}
+      features_extractor_class: ImageStackExtractor
+      features_extractor_kwargs: {features: 64}
