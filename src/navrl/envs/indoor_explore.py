@@ -27,7 +27,12 @@ collision test stays at the flight height (the controller holds it within ~1 cm)
 - ``semantics`` (``O2``, ``S``): ``Box(0, 1, (K, 48, 64), uint8)``, one-hot labels, K = 41
   (``semantics="full"``) or 4 (``"filtered"``: wall, floor, ceiling, door; other pixels all-zero);
 - ``map`` (all): ``Box(0, 1, (4, C, C), uint8)``, one-hot crop of the drone's own map, channels
-  unknown, traversable, obstacle, drone, heading-up; C = ``map.crop_size`` (61).
+  unknown, traversable, obstacle, drone, heading-up; C = ``map.crop_size`` (61);
+- ``frontier`` (``frontier_field=True``, navrl's, not the seed's): ``Box(0, 1, (1, C, C), float32)``, the
+  path distance from each cell to the nearest frontier of the drone's own map over its traversable cells,
+  divided by 64 cells and clipped to 1 (1: unknown, obstacle or no frontier reachable), cropped like the
+  map (:mod:`navrl.mapping.frontier_field`). Derived from the map alone: it descends along a shortest
+  path to the nearest frontier, which a small CNN cannot compute from the map crop.
 
 ``S`` is the small task's (§4.2.2: semantic images and a 41 x 41 crop). ``sensing`` names the
 pair: ``O1``, ``O2-full``, ``O2-filtered``, ``S-full``, ``S-filtered``.
@@ -108,6 +113,7 @@ from navrl.core.composed import ComposedEnv, Monitor, Recipe
 from navrl.core.config import build, check_choice, check_nested, check_range, replace
 from navrl.core.single import SingleEnv
 from navrl.core.terms import RewardTerm, TaskState, TerminationTerm, TermReturns, step_limit
+from navrl.mapping.frontier_field import FrontierField
 from navrl.mapping.occupancy2d import OBSTACLE, UNKNOWN, OccupancyGrid2D, OccupancyGrid2DConfig
 from navrl.robots.geometric_controller import GeometricControllerConfig
 from navrl.robots.kinematic_drone import KinematicDrone, KinematicDroneConfig
@@ -221,6 +227,9 @@ class IndoorExploreConfig:
     """Episodes are truncated after this simulated time [s] (seed 001: 700; small task 210), > 0."""
     stop_when_no_frontier: bool = False
     """End an episode when no frontier of the drone's own map is reachable (outcome ``no_frontier``)."""
+    frontier_field: bool = False
+    """Observe also ``frontier``: the path distance to the nearest frontier of the drone's own map, cropped
+    like the map (:class:`~navrl.mapping.frontier_field.FrontierField`; not in the seed: navrl's)."""
 
     def __post_init__(self) -> None:
         name = type(self).__name__
@@ -239,8 +248,9 @@ class IndoorExploreConfig:
         for fraction in ("complete_fraction", "success_coverage"):
             check_range(f"{name}.{fraction}", getattr(self, fraction), 0.0, 1.0, low_open=True)
         check_range(f"{name}.max_time_s", self.max_time_s, 0.0, 1e6, low_open=True)
-        if not isinstance(self.stop_when_no_frontier, bool):
-            raise ValueError(f"{name}.stop_when_no_frontier must be a bool; got {self.stop_when_no_frontier!r}")
+        for flag in ("stop_when_no_frontier", "frontier_field"):
+            if not isinstance(getattr(self, flag), bool):
+                raise ValueError(f"{name}.{flag} must be a bool; got {getattr(self, flag)!r}")
 
     @property
     def quadrotor(self) -> QuadrotorDroneConfig:
@@ -343,6 +353,7 @@ def recipe(c: IndoorExploreConfig) -> Recipe:
         TerminationTerm("complete", expl.map_complete, {"complete_fraction": c.complete_fraction}),
         TerminationTerm("off_map", nav.off_map),
     ]
+    field = [FrontierField(grid)] if c.frontier_field else []
     monitors = []
     if c.stop_when_no_frontier:
         monitors.append(FrontierMonitor(grid))
@@ -350,7 +361,7 @@ def recipe(c: IndoorExploreConfig) -> Recipe:
     return Recipe(
         worlds=worlds,
         robot=KinematicDrone(d) if c.dynamics == "kinematic" else QuadrotorDrone(c.quadrotor),
-        sensors=[camera, *semantics, MapCropSensor("map")],
+        sensors=[camera, *semantics, MapCropSensor("map"), *(MapCropSensor(f.name) for f in field)],
         rewards=[
             RewardTerm("area", expl.newly_known, c.area_reward, {"cell_area_m2": c.map.cell_m**2}),
             RewardTerm("complete", expl.completed, c.complete_reward),
@@ -360,7 +371,7 @@ def recipe(c: IndoorExploreConfig) -> Recipe:
         terminations=terminations,
         spawner=ReachableStartSpawner(w.spawn_poses, SPAWN_POSE_SEED),
         monitors=monitors,
-        maps=[grid],
+        maps=[grid, *field],
     )
 
 

@@ -428,3 +428,40 @@ def _any_frontier(
         ignored = np.zeros((ny, nx), np.bool_)
         g = bfs_frontier(grids[k], cells[k, 0], cells[k, 1], radius_cells, diagonal, min_cluster, ignored, parent)
         out[k] = g >= 0
+
+
+@batch_kernel("rows", min_parallel=16)
+def frontier_distances(grid: NDArray[np.uint8], rows: NDArray[np.int64], out: NDArray[np.int32]) -> None:
+    """``out[i]`` (Hm, Wm) for each ``i`` of ``rows``: the path length [cells] from every cell of ``grid[i]``
+    to its nearest frontier cell (4-neighbour rule), by the search's moves (8-connected over traversable
+    cells, no corner cutting, every step 1: a multi-source BFS from all frontier cells, so the value at
+    the robot's traversable cell is what :func:`nearest_reachable_frontier` finds); -1 where no frontier
+    is reachable, and on unknown and obstacle cells."""
+    ny, nx = grid.shape[1], grid.shape[2]
+    for k in nb.prange(rows.shape[0]):
+        i = rows[k]
+        g, d = grid[i], out[i]
+        queue = np.empty(ny * nx, np.int64)
+        tail = 0
+        for y in range(ny):
+            for x in range(nx):
+                if is_frontier(g, x, y, False):
+                    d[y, x] = 0
+                    queue[tail] = y * nx + x
+                    tail += 1
+                else:
+                    d[y, x] = -1
+        head = 0
+        while head < tail:
+            c = queue[head]
+            head += 1
+            cy, cx = c // nx, c % nx
+            for n in range(8):
+                jx, jy = cx + NEIGHBOUR_DX[n], cy + NEIGHBOUR_DY[n]
+                if jx < 0 or jy < 0 or jx >= nx or jy >= ny or d[jy, jx] != -1 or not is_traversable(g[jy, jx]):
+                    continue
+                if n >= 4 and not (is_traversable(g[cy, jx]) and is_traversable(g[jy, cx])):
+                    continue
+                d[jy, jx] = d[cy, cx] + 1
+                queue[tail] = jy * nx + jx
+                tail += 1
