@@ -155,3 +155,12 @@ def test_fuzzed_agent_files_load_or_fail_in_one_line_naming_the_file(tmp_path, d
         _one_line_naming(err, path)
     else:
         assert read_meta(path) == agent.meta  # a flip that missed everything that matters
+
+
+def test_a_resumed_runs_wall_time_sums_its_parts():
+    """``time/elapsed_s`` restarts at each resume: the exported record sums each part's last value."""
+    from navrl.agents.agent_file import wall_seconds
+
+    assert wall_seconds([1.0, 2.0, 3.0]) == 3.0
+    assert wall_seconds([5.0, 10.0, 2.0, 4.0]) == 14.0
+    assert wall_seconds([5.0, 10.0, 2.0, 4.0, 1.0]) == 15.0

@@ -43,6 +43,7 @@ import warnings
 import zipfile
 import zlib
 from collections.abc import Iterable
+from itertools import pairwise
 from pathlib import Path
 from typing import Any
 
@@ -157,7 +158,8 @@ def export_agent(
     """Copy a run's ``best_model.zip`` (or ``final_model.zip``) to ``out_dir/NAME.zip`` with its training record.
 
     The record (``meta["training"]``): the run's resolved config, its steps, the wall time it took
-    (last ``time/elapsed_s`` of ``progress.csv``) and the best evaluation success. This is the one
+    (``time/elapsed_s`` of ``progress.csv``, summed over the resumed parts of the run) and the best
+    evaluation success. This is the one
     way agents are shipped into ``navrl/agents/shipped/`` (``navrl export RUN --name NAME``); they
     then load as ``agent:NAME``.
 
@@ -192,10 +194,17 @@ def export_agent(
         "git_commit": config.get("git_commit", "unknown"),
         "best_eval_success": max(evals) if evals else None,
         "steps": meta["timesteps"],
-        "wall_s": float(rows[-1]["time/elapsed_s"]) if rows else None,
+        "wall_s": wall_seconds([float(r["time/elapsed_s"]) for r in rows]) if rows else None,
         "model": model,
     }
     return save_agent(agent, Path(out_dir) / f"{name}.zip", meta)
+
+
+def wall_seconds(elapsed: list[float]) -> float:
+    """The wall time of a run from its ``time/elapsed_s`` column, which restarts at each resume:
+    the sum of each part's last value (a part ends where the column falls)."""
+    ends = [a for a, b in pairwise(elapsed) if b < a]
+    return float(sum(ends) + elapsed[-1])
 
 
 def read_meta(path: str | Path) -> dict[str, Any]:
