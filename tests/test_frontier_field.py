@@ -79,3 +79,24 @@ def test_a_bad_scale_and_flag_are_refused_naming_them():
         ValueError, match=r"IndoorExploreConfig.frontier_field must be a bool \(true or false\); got 'yes'"
     ):
         navrl.make_vec("navrl/IndoorExplore-v0", num_envs=1, frontier_field="yes")
+
+
+def test_an_agent_that_observes_the_field_is_evaluated_with_it(tmp_path):
+    """``frontier_field`` is adopted from the agent (like its preset): a test set need not name it."""
+    import dataclasses
+
+    from navrl.agents.agent_file import AgentPolicy
+    from navrl.cli import main
+    from navrl.eval.evaluate import evaluate
+    from navrl.eval.test_sets import load_test_set
+
+    out = tmp_path / "run"
+    args = ["train", "--env", "navrl/IndoorExplore-v0", "--algo", "ppo", "--sensing", "O1", "--timesteps", "64",
+            "--no-progress", "--set", "num_envs=4", "--set", "hyperparams.n_steps=16", "--set",
+            "hyperparams.batch_size=32", "--set", "eval_test_set=''", "--set",
+            "env={preset: a2-o1, frontier_field: true}", "--out", str(out)]  # fmt: skip
+    assert main(args) == 0
+    test_set = load_test_set("indoor-explore-268")
+    small = dataclasses.replace(test_set, cases=test_set.cases[:3])
+    result = evaluate(AgentPolicy(out / "final_model.zip"), small, max_episode_steps=20)
+    assert len(result.records) == 3 and all(r.steps <= 20 for r in result.records)

@@ -76,9 +76,10 @@ class Evaluation:
         return str(self.options.get("scenario", ""))
 
 
-ADOPTED = ("scenario", "preset")
+ADOPTED = ("scenario", "preset", "frontier_field")
 """Env options an agent brings to its evaluation unless told otherwise: the named task variant it
-was trained in (LidarNav's seed 002 scenarios, IndoorExplore's seed 001 presets). Everything else
+was trained in (LidarNav's seed 002 scenarios, IndoorExplore's seed 001 presets) and what it
+observes beyond its sensing (IndoorExplore's frontier field). Everything else
 it was trained with is compared, not taken over (a test set defines its worlds; see :meth:`AgentPolicy.check_env`)."""
 
 
