@@ -19,7 +19,7 @@ from navrl.worlds.waypoint_scenes import viktoria_office
 ENV_ID = "navrl/WaypointNav3D-v0"
 TERMINATE, FORWARD, LEFT, RIGHT, UP, DOWN = range(6)
 AISLE = (3.8, 0.0)  # a cross aisle of the office (x = 3.8) at its centre line (y = 0): free at every height
-SETS = ("waypoint-nav-3d-200", "waypoint-nav-3d-val")
+SETS = ("waypoint-nav-3d-200", "waypoint-nav-3d-1000", "waypoint-nav-3d-val")
 
 
 def make(n: int = 1, **kwargs: Any) -> WaypointNav3DEnv:
@@ -247,16 +247,17 @@ def test_the_other_world_families_fly(family: str) -> None:
 def test_the_sets_regenerate_byte_for_byte_and_replay(name: str) -> None:
     assert generate_test_set(name).to_json() == shipped_path(name).read_text()
     ts, d = load_test_set(name), DEFINITIONS[name]
-    assert ts.purpose == ("test" if name.endswith("200") else "validation") and ts.env_id == ENV_ID
-    assert len(ts.cases) == d.worlds * d.cases_per_world == (200 if ts.purpose == "test" else 100)
+    size = {"waypoint-nav-3d-200": 200, "waypoint-nav-3d-1000": 1000, "waypoint-nav-3d-val": 100}[name]
+    assert ts.purpose == ("validation" if name.endswith("val") else "test") and ts.env_id == ENV_ID
+    assert len(ts.cases) == d.worlds * d.cases_per_world == size
     env: Any = navrl.make_vec(ENV_ID, num_envs=len(ts.cases), **ts.env_options)
     env.reset(seed=0, options=ts.options())
     np.testing.assert_allclose(env.pose, [c.start for c in ts.cases], atol=1e-9)
-    invalid = int((~env.tracker.valid).sum())
-    assert invalid == 20 if ts.purpose == "test" else 5 <= invalid <= 15
+    invalid = int((~env.tracker.valid).sum())  # the 200 set's case seed is chosen for exactly 10 % invalid
+    assert invalid == 20 if size == 200 else 0.05 * size <= invalid <= 0.15 * size
     assert not env.worlds.collides(env, env.pose[:, 0], env.pose[:, 1]).any()
     seeds = {DEFINITIONS[s].world_seed for s in SETS}
-    assert len(seeds) == 2 and 0 not in seeds  # training flies variants 0-63 (world seed 0)
+    assert len(seeds) == 3 and 0 not in seeds  # training flies variants 0-63 (world seed 0)
 
 
 def test_rows_that_did_not_move_keep_their_image_and_it_is_the_rendered_one() -> None:

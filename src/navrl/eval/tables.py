@@ -57,6 +57,7 @@ MATCHING_BASELINES: dict[str, Callable[[Evaluation], tuple[str, ...]]] = {
     "navrl/Moose-v0": lambda ev: ("greedy", "a-star"),
     "navrl/LidarNav-v0": lambda ev: ("dwa",),
     "navrl/IndoorExplore-v0": lambda ev: ("frontier",),
+    "navrl/WaypointNav3D-v0": lambda ev: ("waypoint-reactive",),  # the depth-only baseline (A* sees the whole map)
 }
 """Env id -> the baseline methods a learned row is compared with (in the same scenario)."""
 

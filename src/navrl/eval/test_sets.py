@@ -353,6 +353,22 @@ DEFINITIONS: dict[str, TestSetDefinition] = {
         world_seed_key=("world", "seed"),
         pool_size_key=("world", "pool_size"),
     ),
+    "waypoint-nav-3d-1000": TestSetDefinition(
+        env_id="navrl/WaypointNav3D-v0",
+        env_options={
+            "world": {"family": "office", "seed": 3_000_018, "worlds": 100, "pool_size": 100},
+            "waypoints_per_episode": 1,
+        },
+        worlds=100,
+        cases_per_world=10,
+        seed=3_000_018,
+        description="a larger reporting set of seed 004 local navigation (issue 18): drawn as waypoint-nav-3d-200 "
+        "(invalid waypoints as the sampler draws them, not fixed), 10 starts in each of 100 other unseen office "
+        "variants (3000018-3000117)",
+        sensing="depth",
+        world_seed_key=("world", "seed"),
+        pool_size_key=("world", "pool_size"),
+    ),
     "waypoint-nav-3d-val": TestSetDefinition(
         env_id="navrl/WaypointNav3D-v0",
         env_options={
