@@ -30,6 +30,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import gymnasium as gym
+import numba as nb
 import numpy as np
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
@@ -79,6 +80,13 @@ class BatchedEnv(VectorEnv, abc.ABC):
         self.single_action_space = single_action_space
         self.observation_space = batch_space(single_observation_space, self.num_envs)
         self.action_space = batch_space(single_action_space, self.num_envs)
+        box = single_action_space
+        self._finite_box = (
+            (box.low.reshape(-1), box.high.reshape(-1))
+            if isinstance(box, gym.spaces.Box) and box.bounded_below.all() and box.bounded_above.all()
+            else None
+        )
+        """A Box action space's flat bounds when all are finite (the fast action check), else None."""
         self.autoreset = True
         """Reset finished rows inside ``step`` (the vector faces); the single-env face turns it off."""
         self.step_count = 0
@@ -181,18 +189,17 @@ class BatchedEnv(VectorEnv, abc.ABC):
         actions = self._check_actions(actions)
         self.step_count += 1
         reward, terminated = self._advance(actions)
-        if not np.isfinite(reward).all():
-            i = int(np.flatnonzero(~np.isfinite(reward))[0])
+        truncated, done = np.empty(self.num_envs, np.bool_), np.empty(self.num_envs, np.bool_)
+        # one compiled call for the bookkeeping of every row (a dozen numpy calls, most of a small batch's step)
+        bad, ended = _finish_step(reward, terminated, self.elapsed, self.episode_return, self.max_episode_steps,
+                                  truncated, done)  # fmt: skip
+        if bad >= 0:
             raise RuntimeError(
-                f"{type(self).__name__} gave row {i} the reward {reward[i]!r} at step {self.step_count}: rewards must "
-                "be finite (a config the checks let through: please report it)"
+                f"{type(self).__name__} gave row {bad} the reward {reward[bad]!r} at step {self.step_count}: rewards "
+                "must be finite (a config the checks let through: please report it)"
             )
-        self.elapsed += 1
-        self.episode_return += reward
-        truncated = (self.elapsed >= self.max_episode_steps) & ~terminated
-        done = terminated | truncated
         info: dict[str, Any] = {}
-        if done.any():
+        if ended:
             rows = np.flatnonzero(done)
             final = self._episode_info(rows)
             final["episode_return"] = self.episode_return[rows].astype(np.float32)
@@ -242,6 +249,9 @@ class BatchedEnv(VectorEnv, abc.ABC):
     # ------------------------------------------------------------------ input checks
     def _check_actions(self, actions: Any) -> NDArray[Any]:
         space = self.single_action_space
+        fast = self._fast_actions(actions, space)
+        if fast is not None:
+            return fast
         a = _numeric_actions(actions, space)
         if isinstance(space, gym.spaces.Discrete):
             a = a.reshape(-1) if a.ndim == 0 and self.num_envs == 1 else a
@@ -273,6 +283,29 @@ class BatchedEnv(VectorEnv, abc.ABC):
             return a
         raise TypeError(f"unsupported action space {space}")  # pragma: no cover
 
+    def _fast_actions(self, actions: Any, space: gym.Space[Any]) -> NDArray[Any] | None:
+        """The checked actions in a few cheap calls when they already have the right type and shape and lie
+        in the space (the common case); None to take the general path, which names what is wrong."""
+        n = self.num_envs
+        if isinstance(space, gym.spaces.Discrete):
+            lo, hi = int(space.start), int(space.start + space.n)
+            if n == 1 and isinstance(actions, int | np.integer) and not isinstance(actions, bool | np.bool_):
+                if lo <= actions < hi:  # a Python or numpy integer: the single-env face's usual action
+                    return np.array([actions], np.int64)
+                return None
+            if type(actions) is np.ndarray and actions.dtype == np.int64 and actions.shape == (n,):
+                if _all_in_range(actions, lo, hi):
+                    return actions
+            return None
+        if self._finite_box is not None and isinstance(space, gym.spaces.Box):
+            if type(actions) is not np.ndarray or actions.dtype != space.dtype:
+                return None
+            a = actions[None] if n == 1 and actions.shape == space.shape else actions
+            # finite bounds: NaN and +-inf fail one of the two comparisons
+            if a.shape == (n, *space.shape) and _all_in_box(a.reshape(n, -1), *self._finite_box):
+                return a
+        return None
+
 
 def _numeric_actions(actions: Any, space: gym.Space[Any]) -> NDArray[Any]:
     """``actions`` as a real-number array; ``ValueError`` naming the action and the space for strings,
@@ -289,6 +322,49 @@ def _numeric_actions(actions: Any, space: gym.Space[Any]) -> NDArray[Any]:
         kind = {"b": "bools", "c": "complex numbers", "U": "strings", "S": "bytes"}.get(a.dtype.kind, a.dtype.name)
         raise ValueError(f"action {actions!r} holds {kind}, not numbers, for the action space {space}")
     return a
+
+
+@nb.njit(cache=True)
+def _finish_step(
+    reward: NDArray[np.float32],
+    terminated: NDArray[np.bool_],
+    elapsed: NDArray[np.int64],
+    episode_return: NDArray[np.float64],
+    max_steps: int,
+    truncated: NDArray[np.bool_],
+    done: NDArray[np.bool_],
+) -> tuple[int, int]:
+    """Count the step of every row and write ``truncated`` (time limit, not terminated) and ``done``;
+    return (first row with a reward that is not finite, else -1; rows done). Nothing changes on a bad reward."""
+    for i in range(reward.shape[0]):
+        if not np.isfinite(reward[i]):
+            return i, 0
+    ended = 0
+    for i in range(reward.shape[0]):
+        elapsed[i] += 1
+        episode_return[i] += reward[i]
+        truncated[i] = elapsed[i] >= max_steps and not terminated[i]
+        done[i] = terminated[i] or truncated[i]
+        ended += done[i]
+    return -1, ended
+
+
+@nb.njit(cache=True)
+def _all_in_range(a: NDArray[np.int64], lo: int, hi: int) -> bool:
+    for i in range(a.shape[0]):
+        if a[i] < lo or a[i] >= hi:
+            return False
+    return True
+
+
+@nb.njit(cache=True)
+def _all_in_box(a: NDArray[Any], low: NDArray[Any], high: NDArray[Any]) -> bool:
+    """Every entry of the rows of ``a`` within [low, high] (NaN is not)."""
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            if not (low[j] <= a[i, j] <= high[j]):
+                return False
+    return True
 
 
 def _space_bytes(space: gym.Space[Any]) -> int:

@@ -31,11 +31,13 @@ rule of :class:`~navrl.core.batched_env.BatchedEnv` holds for every recipe.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import gymnasium as gym
+import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
@@ -248,8 +250,8 @@ class ComposedEnv(BatchedEnv):
         xy_prev = self.state.pose[:, :2].copy()
         on_map = self.robot.step(self, actions)
         pose = self.state.pose
-        self.distance = np.hypot(self.goal[:, 0] - pose[:, 0], self.goal[:, 1] - pose[:, 1])
-        self.travelled += np.hypot(pose[:, 0] - xy_prev[:, 0], pose[:, 1] - xy_prev[:, 1])
+        self.distance = np.empty(self.num_envs)  # a new array: the task state keeps the previous one
+        _progress(pose, xy_prev, self.goal, self.travelled, self.distance)
         for s in self.sensors:
             s.update(self)
         main_map = next(iter(self.maps.values()), None)
@@ -452,6 +454,21 @@ def row_options(options: dict[str, Any], n: int) -> dict[str, NDArray[Any]]:
             raise ValueError(f"reset option 'world': a world id must be an integer >= 0; got {int(v.min())}")
         out[key] = v
     return out
+
+
+@nb.njit(cache=True)
+def _progress(
+    pose: NDArray[np.float64],
+    xy_prev: NDArray[np.float64],
+    goal: NDArray[np.float64],
+    travelled: NDArray[np.float64],
+    distance: NDArray[np.float64],
+) -> None:
+    """Distance to the goal after a step and the distance driven in it, added to ``travelled`` [m]
+    (libm's hypot, as numpy's: the same numbers as ``np.hypot``)."""
+    for i in range(pose.shape[0]):
+        distance[i] = math.hypot(goal[i, 0] - pose[i, 0], goal[i, 1] - pose[i, 1])
+        travelled[i] += math.hypot(pose[i, 0] - xy_prev[i, 0], pose[i, 1] - xy_prev[i, 1])
 
 
 def _command_dims(space: gym.Space[Any]) -> int:

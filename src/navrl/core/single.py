@@ -46,7 +46,9 @@ class SingleEnv(gym.Env):
         return _row0(obs), self.batched._step_info(0)
 
     def step(self, action: Any) -> tuple[Obs, float, bool, bool, dict[str, Any]]:
-        obs, reward, terminated, truncated, info = self.batched.step(np.asarray(action)[None])
+        if not (isinstance(action, int | np.integer) and isinstance(self.action_space, gym.spaces.Discrete)):
+            action = np.asarray(action)[None]  # an integer goes as it is: the batch's cheapest check takes it
+        obs, reward, terminated, truncated, info = self.batched.step(action)
         out = self.batched._step_info(0)
         if "final_info" in info:
             out.update({k: _item(v[0]) for k, v in info["final_info"].items() if not k.startswith("_")})

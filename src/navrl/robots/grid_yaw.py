@@ -18,6 +18,7 @@ which is the least-squares plane through the four contacts.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any, NamedTuple
@@ -81,12 +82,18 @@ class GridYawVehicleConfig:
         return Footprint(float(self.length_m), float(self.width_m))
 
     def action_table(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """(yaw change [rad], advance [m]) for actions forward, right, left."""
-        d = math.radians(self.turn_step_deg)
-        return (
-            np.array([0.0, -d, d]),
-            np.array([self.forward_step_m, self.turn_advance_m, self.turn_advance_m]),
-        )
+        """(yaw change [rad], advance [m]) for actions forward, right, left (read-only, built once)."""
+        return _action_table(self.turn_step_deg, self.forward_step_m, self.turn_advance_m)
+
+
+@functools.lru_cache(maxsize=64)
+def _action_table(
+    turn_step_deg: float, forward_step_m: float, turn_advance_m: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    d = math.radians(turn_step_deg)
+    dyaw, advance = np.array([0.0, -d, d]), np.array([forward_step_m, turn_advance_m, turn_advance_m])
+    dyaw.flags.writeable = advance.flags.writeable = False
+    return dyaw, advance
 
 
 def next_pose(
@@ -187,7 +194,8 @@ class GridYawRobot(Robot):
             st.roll, st.pitch, st.z = chosen[:, 3].copy(), chosen[:, 4].copy(), chosen[:, 5].copy()
         else:
             x, y, yaw = next_pose(self.config, st.pose[:, 0], st.pose[:, 1], st.pose[:, 2], actions)
-            st.pose = np.stack([x, y, yaw], axis=1)
+            st.pose = np.empty((len(x), 3))  # a new array (np.stack's values, without its cost on small batches)
+            st.pose[:, 0], st.pose[:, 1], st.pose[:, 2] = x, y, yaw
             st.roll, st.pitch, st.z = self.attitude(env, slice(None), x, y, yaw)
         return self._after_step(env)
 

@@ -11,8 +11,10 @@ an episode that reaches the goal from distance d0 is ``R_goal + Phi(0) - Phi(d0)
 
 from __future__ import annotations
 
+import functools
 import math
 
+import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
@@ -30,21 +32,56 @@ def ring_crossing(
     state: TaskState, goal_tolerance: float, spacing: float, rings: int, alpha: float
 ) -> NDArray[np.float64]:
     """Seed 000 ring reward in units of R_ring (weight the term by R_ring)."""
-    phi, phi_prev = _potentials(goal_tolerance, spacing, rings, alpha, state.distance, state.distance_prev)
-    return phi - phi_prev
+    out = np.empty(state.distance.shape)
+    _ring_difference(
+        _ring_table(rings, alpha), goal_tolerance, spacing, rings, state.distance, state.distance_prev, out
+    )
+    return out
+
+
+@nb.njit(cache=True)
+def _ring_index(table_rings: int, d: float, goal_tolerance: float, spacing: float) -> int:
+    """The number of rings with r_k > d: :func:`_potentials`' index, scalar."""
+    inside = table_rings - np.floor((d - goal_tolerance) / spacing)
+    return int(min(max(inside, 0.0), float(table_rings)))
+
+
+@nb.njit(cache=True)
+def _ring_difference(
+    table: NDArray[np.float64],
+    goal_tolerance: float,
+    spacing: float,
+    rings: int,
+    distance: NDArray[np.float64],
+    distance_prev: NDArray[np.float64],
+    out: NDArray[np.float64],
+) -> None:
+    """``Phi(d) - Phi(d_prev)`` per row in one compiled pass (the arithmetic of :func:`_potentials`)."""
+    for i in range(distance.shape[0]):
+        now = table[_ring_index(rings, distance[i], goal_tolerance, spacing)]
+        before = table[_ring_index(rings, distance_prev[i], goal_tolerance, spacing)]
+        out[i] = now - before
 
 
 def _potentials(
     goal_tolerance: float, spacing: float, rings: int, alpha: float, *distances: NDArray[np.float64]
 ) -> list[NDArray[np.float64]]:
     """``Phi / R_ring`` at each array of distances, from one table of cumulative ring weights."""
-    weights = alpha ** np.arange(rings, dtype=np.float64)  # alpha**(n - k) for k = n, n-1, ..., 1
-    table = np.concatenate([[0.0], np.cumsum(weights)])
+    table = _ring_table(rings, alpha)
     out = []
     for distance in distances:
         inside = rings - np.floor((distance - goal_tolerance) / spacing)
         out.append(table[np.clip(inside, 0, rings).astype(np.int64)])  # index: rings with r_k > d
     return out
+
+
+@functools.lru_cache(maxsize=64)
+def _ring_table(rings: int, alpha: float) -> NDArray[np.float64]:
+    """Cumulative ring weights ``[0, 1, 1 + alpha, ...]`` (computed once per ring set, read-only)."""
+    weights = alpha ** np.arange(rings, dtype=np.float64)  # alpha**(n - k) for k = n, n-1, ..., 1
+    table = np.concatenate([[0.0], np.cumsum(weights)])
+    table.flags.writeable = False
+    return table
 
 
 def goal_reached(state: TaskState, goal_tolerance: float) -> NDArray[np.bool_]:

@@ -109,21 +109,49 @@ def obstacle_cells(config: OccupancyWorldConfig, world_id: int, keep_clear: tupl
     gx = (keep_clear[0] - config.origin[0]) / r
     gy = (keep_clear[1] - config.origin[1]) / r
     clear = config.clear_radius_m / r
+    if _draw_obstacles(rng, lo, hi, nx, ny, gx, gy, clear, out):
+        return out
+    raise RuntimeError(f"could not place {k} obstacles clear of {keep_clear}; the map is too small")  # pragma: no cover
+
+
+@nb.njit(cache=True)
+def _draw_obstacles(
+    rng: np.random.Generator,
+    lo: int,
+    hi: int,
+    nx: int,
+    ny: int,
+    gx: float,
+    gy: float,
+    clear: float,
+    out: NDArray[np.int64],
+) -> bool:
+    """:func:`obstacle_cells`' search, compiled: blocks of ``4 K`` candidates (numba's ``Generator.integers``
+    draws NumPy's numbers, element by element as NumPy does for an array bound); False if 1,000 blocks fail."""
+    k = out.shape[0]
+    m = _CANDIDATE_FACTOR * k
     found = 0
     for _ in range(1000):
-        m = _CANDIDATE_FACTOR * k
         w = rng.integers(lo, hi + 1, size=m)
         h = rng.integers(lo, hi + 1, size=m)
-        ix0 = rng.integers(0, nx - w + 1)
-        iy0 = rng.integers(0, ny - h + 1)
-        dx = np.maximum(np.maximum(ix0 - gx, 0.0), gx - (ix0 + w))
-        dy = np.maximum(np.maximum(iy0 - gy, 0.0), gy - (iy0 + h))
-        ok = np.flatnonzero(np.hypot(dx, dy) >= clear)[: k - found]
-        out[found : found + ok.size] = np.stack([ix0[ok], iy0[ok], ix0[ok] + w[ok], iy0[ok] + h[ok]], axis=1)
-        found += ok.size
+        ix0 = np.empty(m, np.int64)
+        iy0 = np.empty(m, np.int64)
+        for i in range(m):
+            ix0[i] = rng.integers(0, nx - w[i] + 1)
+        for i in range(m):
+            iy0[i] = rng.integers(0, ny - h[i] + 1)
+        for i in range(m):
+            if found == k:
+                break
+            dx = max(max(ix0[i] - gx, 0.0), gx - (ix0[i] + w[i]))
+            dy = max(max(iy0[i] - gy, 0.0), gy - (iy0[i] + h[i]))
+            if math.hypot(dx, dy) >= clear:
+                out[found, 0], out[found, 1] = ix0[i], iy0[i]
+                out[found, 2], out[found, 3] = ix0[i] + w[i], iy0[i] + h[i]
+                found += 1
         if found == k:
-            return out
-    raise RuntimeError(f"could not place {k} obstacles clear of {keep_clear}; the map is too small")  # pragma: no cover
+            return True
+    return False
 
 
 def check_obstacles_fit(config: OccupancyWorldConfig, keep_clear: tuple[float, float], where: str) -> None:
@@ -174,6 +202,30 @@ def rasterize(grids: NDArray[np.uint8], rows: NDArray[np.int64], cells: NDArray[
             for iy in range(iy0, iy1):
                 for ix in range(ix0, ix1):
                     g[iy, ix] = 1
+
+
+@batch_kernel("rows", min_parallel=256)
+def nearest_rectangle(
+    cells: NDArray[np.int64],
+    rows: NDArray[np.int64],
+    pose: NDArray[np.float64],
+    resolution: float,
+    x0: float,
+    y0: float,
+    out: NDArray[np.float64],
+) -> None:
+    """``out[k]``: distance [m] from the point ``pose[k, :2]`` to the nearest cell rectangle of
+    ``cells[rows[k]]`` (K >= 1 rectangles ix0, iy0, ix1, iy1 on a grid whose corner is (x0, y0))."""
+    for k in nb.prange(rows.shape[0]):
+        px = pose[k, 0] - x0
+        py = pose[k, 1] - y0
+        best = math.inf
+        for j in range(cells.shape[1]):
+            c = cells[rows[k], j]
+            dx = max(max(c[0] * resolution - px, 0.0), px - c[2] * resolution)
+            dy = max(max(c[1] * resolution - py, 0.0), py - c[3] * resolution)
+            best = min(best, dx * dx + dy * dy)
+        out[k] = math.sqrt(best)
 
 
 class OccupancyStack(NamedTuple):

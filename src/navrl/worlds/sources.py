@@ -34,6 +34,7 @@ from navrl.worlds.occupancy import (
     OccupancyWorldConfig,
     check_obstacles_fit,
     disc_clearance,
+    nearest_rectangle,
     obstacle_cells,
     rasterize,
 )
@@ -153,12 +154,9 @@ class OccupancyWorlds(WorldSource):
         if self.obstacles.shape[1] == 0:
             return np.full(len(rows), np.inf)
         w = self.config
-        rect = self.obstacles[rows] * w.resolution_m  # (m, K, 4) in metres from the origin
-        px = (pose[:, 0] - w.origin[0])[:, None]
-        py = (pose[:, 1] - w.origin[1])[:, None]
-        dx = np.maximum(np.maximum(rect[..., 0] - px, 0.0), px - rect[..., 2])
-        dy = np.maximum(np.maximum(rect[..., 1] - py, 0.0), py - rect[..., 3])
-        return np.sqrt((dx * dx + dy * dy).min(axis=1))
+        out = np.empty(len(rows))
+        nearest_rectangle(self.obstacles, rows, pose, float(w.resolution_m), *map(float, w.origin), out)
+        return out
 
     def planner_info(self, env: ComposedEnv) -> dict[str, Any]:
         """``bounds_m``; privileged (a planner that reads them says so): ``grids`` (N, H, W), ``resolution_m``."""
