@@ -14,6 +14,8 @@ from collections.abc import Callable
 from typing import Any
 
 import numba as nb
+import numpy as np
+from numpy.typing import NDArray
 
 
 class BatchKernel:
@@ -40,3 +42,17 @@ def batch_kernel(rows_arg: str, min_parallel: int = 128) -> Callable[[Callable[.
         return BatchKernel(fn, rows_arg, min_parallel)
 
     return wrap
+
+
+def columns(*values: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``np.stack(values, axis=1)`` of equally long float64 vectors, in a new array, without
+    ``np.stack``'s few microseconds of overhead (most of a small batch's robot step)."""
+    out = np.empty((len(values[0]), len(values)))
+    for j, v in enumerate(values):
+        out[:, j] = v
+    return out
+
+
+def clip(x: NDArray[np.float64], low: Any, high: Any) -> NDArray[np.float64]:
+    """``np.clip(x, low, high)`` (NaN stays NaN, the same numbers) as two ufunc calls, without its wrapper's cost."""
+    return np.minimum(np.maximum(x, low), high)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import gymnasium as gym
+import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
@@ -242,4 +243,16 @@ def inside(
 ) -> NDArray[np.bool_]:
     """Whether points (x, y) lie at least ``margin`` inside ``bounds``."""
     x0, y0, x1, y1 = bounds
+    if type(x) is type(y) is np.ndarray and x.dtype == y.dtype == np.float64 and x.ndim == 1 and x.shape == y.shape:
+        out = np.empty(x.shape, np.bool_)  # one compiled call instead of seven on a batch of points
+        _inside(x0 + margin, x1 - margin, y0 + margin, y1 - margin, x, y, out)
+        return out
     return (x >= x0 + margin) & (x <= x1 - margin) & (y >= y0 + margin) & (y <= y1 - margin)
+
+
+@nb.njit(cache=True)
+def _inside(
+    x_lo: float, x_hi: float, y_lo: float, y_hi: float, x: NDArray[Any], y: NDArray[Any], out: NDArray[np.bool_]
+) -> None:
+    for i in range(x.shape[0]):
+        out[i] = x[i] >= x_lo and x[i] <= x_hi and y[i] >= y_lo and y[i] <= y_hi

@@ -85,11 +85,16 @@ def compute_rewards(
     terms: Sequence[RewardTerm], state: TaskState
 ) -> tuple[NDArray[np.float32], dict[str, NDArray[np.float32]]]:
     """Total reward and the weighted value of every term."""
-    parts = {t.name: (t.weight * t.func(state, **t.params)).astype(np.float32) for t in terms}
+    parts = {t.name: _weighted(t.weight, t.func(state, **t.params)) for t in terms}
     total = np.zeros(state.distance.shape, np.float32)
     for v in parts.values():
         total += v
     return total, parts
+
+
+def _weighted(weight: float, value: NDArray[Any]) -> NDArray[np.float32]:
+    """``(weight * value).astype(np.float32)``; a weight of 1 multiplies nothing (the same numbers, one call less)."""
+    return (value if weight == 1.0 else weight * value).astype(np.float32)
 
 
 def compute_terminations(

@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 from navrl.core.composed import ComposedEnv, Robot, inside
 from navrl.core.config import check_range
 from navrl.core.geometry import wrap_angle_scalar
-from navrl.core.kernels import batch_kernel
+from navrl.core.kernels import batch_kernel, columns
 from navrl.robots.grid_yaw import attitude
 from navrl.worlds.terrain import HeightmapStack, bilinear_at
 
@@ -228,7 +228,7 @@ class DiffDriveRobot(Robot):
         right = np.ascontiguousarray(actions[:, 1])
         hm, scale = worlds.pool.heightmaps, worlds.scale  # type: ignore[attr-defined]
         drive(*hm, env.world, scale, x, y, yaw, left, right, *self._limits, self.blocked)
-        st.pose = np.stack([x, y, yaw], axis=1)
+        st.pose = columns(x, y, yaw)
         st.roll, st.pitch, st.z = self.attitude(env, slice(None), x, y, yaw)
         return inside(worlds.bounds_m, self.radius_m, x, y)
 

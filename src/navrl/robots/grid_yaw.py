@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 from navrl.core.composed import ComposedEnv, Robot, inside
 from navrl.core.config import check_range
 from navrl.core.geometry import wrap_angle
-from navrl.core.kernels import batch_kernel
+from navrl.core.kernels import batch_kernel, columns
 from navrl.worlds.terrain import bilinear_at
 
 FORWARD, RIGHT, LEFT = 0, 1, 2
@@ -157,6 +157,7 @@ class GridYawRobot(Robot):
         self.radius_m = config.radius_m
         self.action_space = gym.spaces.Discrete(3)
         self.lookahead = lookahead_tilt_deg is not None
+        self._footprint = tuple(config.footprint)
         self._tilt_limit = math.radians(lookahead_tilt_deg or 0.0)
         self.candidates = np.zeros((0, 3, 6))  # per action: x, y, yaw, roll, pitch, z
         self.traversable = np.zeros((0, 3), np.float32)
@@ -176,7 +177,7 @@ class GridYawRobot(Robot):
         roll, pitch, z = np.empty(len(x)), np.empty(len(x)), np.empty(len(x))
         pose = (np.ascontiguousarray(a) for a in (x, y, yaw))
         hm = env.worlds.pool.heightmaps  # type: ignore[attr-defined]
-        attitude(*hm, env.world[rows], *pose, *self.config.footprint, roll, pitch, z)
+        attitude(*hm, env.world[rows], *pose, *self._footprint, roll, pitch, z)
         return roll, pitch, z
 
     def place(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
@@ -194,8 +195,7 @@ class GridYawRobot(Robot):
             st.roll, st.pitch, st.z = chosen[:, 3].copy(), chosen[:, 4].copy(), chosen[:, 5].copy()
         else:
             x, y, yaw = next_pose(self.config, st.pose[:, 0], st.pose[:, 1], st.pose[:, 2], actions)
-            st.pose = np.empty((len(x), 3))  # a new array (np.stack's values, without its cost on small batches)
-            st.pose[:, 0], st.pose[:, 1], st.pose[:, 2] = x, y, yaw
+            st.pose = columns(x, y, yaw)
             st.roll, st.pitch, st.z = self.attitude(env, slice(None), x, y, yaw)
         return self._after_step(env)
 

@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 from navrl.core.composed import ComposedEnv, Robot
 from navrl.core.config import check_interval, check_range
 from navrl.core.geometry import wrap_angle
+from navrl.core.kernels import clip, columns
 
 
 @dataclass(frozen=True)
@@ -73,8 +74,8 @@ def clip_to_bounds(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
     """Eqs. 3.6-3.7: positions clipped to the bounds shrunk by ``padding``, and whether each was inside."""
     x0, y0, x1, y1 = bounds
-    cx = np.clip(x, x0 + padding, x1 - padding)
-    cy = np.clip(y, y0 + padding, y1 - padding)
+    cx = clip(x, x0 + padding, x1 - padding)
+    cy = clip(y, y0 + padding, y1 - padding)
     return cx, cy, (cx == x) & (cy == y)
 
 
@@ -101,8 +102,8 @@ class UnicycleRobot(Robot):
         omega = actions[:, 1].astype(np.float64)
         x, y, theta = unicycle_step(st.pose[:, 0], st.pose[:, 1], st.pose[:, 2], v, omega, self.config.step_duration_s)
         x, y, on_map = clip_to_bounds(x, y, env.worlds.bounds_m, self.radius_m)
-        st.pose = np.stack([x, y, theta], axis=1)
-        st.velocity = np.stack([v, omega], axis=1)
+        st.pose = columns(x, y, theta)
+        st.velocity = columns(v, omega)
         return on_map
 
     def planner_info(self, env: ComposedEnv) -> dict[str, Any]:

@@ -236,9 +236,14 @@ class PlanarLidarSensor(Sensor):
         c, worlds = self.config, env.worlds
         sel = self._rows if rows is None else rows
         pose = env.pose[sel]
-        ranges = np.full((len(sel), c.num_beams), NO_HIT, np.float32)
+        ranges = np.empty((len(sel), c.num_beams), np.float32)
+        ranges.fill(NO_HIT)
         near = np.flatnonzero(worlds.nearest_obstacle(sel, pose) <= c.max_range_m)  # type: ignore[attr-defined]
-        if near.size:
+        if near.size == len(sel):  # every row (a single robot near an obstacle): no gather, no scatter
+            x, y, theta = pose[:, 0].copy(), pose[:, 1].copy(), pose[:, 2].copy()
+            beams = self._cos_beam, self._sin_beam, c.max_range_m
+            cast_rays(*worlds.occupancy, env.world[sel], x, y, theta, *beams, ranges)  # type: ignore[attr-defined]
+        elif near.size:
             x, y, theta = (np.ascontiguousarray(pose[near, j]) for j in range(3))
             out = np.empty((near.size, c.num_beams), np.float32)
             beams = self._cos_beam, self._sin_beam, c.max_range_m

@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from navrl.core.composed import ComposedEnv, RowSel, Sensor
+from navrl.core.kernels import clip
 from navrl.sensors.goal import goal_bearing
 
 Bounds = tuple[list[float], list[float]]
@@ -114,7 +115,7 @@ class _MapPointSensor(Sensor):
         xy, z = self.point(env, sel)
         out[:, 0] = xy[:, 0]
         out[:, 1] = xy[:, 1]
-        out[:, 2] = np.clip(z, -self.z_bound_m, self.z_bound_m)
+        out[:, 2] = clip(z, -self.z_bound_m, self.z_bound_m)
 
 
 class PositionSensor(_MapPointSensor):
@@ -167,7 +168,7 @@ class GoalInBodySensor(_GoalHeight):
         out[:, 0] = np.cos(bearing)
         out[:, 1] = np.sin(bearing)
         out[:, 2] = np.minimum(d, self.distance_norm_m) / self.distance_norm_m
-        out[:, 3] = np.clip((self.goal_z[sel] - env.height[sel]) / np.maximum(d, 1.0), -1.0, 1.0)
+        out[:, 3] = clip((self.goal_z[sel] - env.height[sel]) / np.maximum(d, 1.0), -1.0, 1.0)
 
 
 ODOMETRY_BOUND_M = 2.0

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+
+import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
@@ -30,6 +33,25 @@ class BestDistance(Monitor):
     def update(self, env: ComposedEnv, state: TaskState) -> None:
         state.best_distance_prev = self.best
         self.best = np.minimum(self.best, state.distance)
+
+
+@nb.njit(cache=True)
+def _displacement_stuck(
+    track: NDArray[np.float64],
+    pose: NDArray[np.float64],
+    t: NDArray[np.int64],
+    w: int,
+    distance_m: float,
+    stuck: NDArray[np.bool_],
+) -> None:
+    """Record every row's position in its ring buffer at ``t % (w + 1)``; ``stuck``: at least ``w`` steps taken and
+    less than ``distance_m`` moved since the position ``w`` steps ago (the start early on)."""
+    for i in range(pose.shape[0]):
+        track[i, t[i] % (w + 1), 0] = pose[i, 0]
+        track[i, t[i] % (w + 1), 1] = pose[i, 1]
+        k = (t[i] - w) % (w + 1)
+        moved = math.hypot(pose[i, 0] - track[i, k, 0], pose[i, 1] - track[i, k, 1])
+        stuck[i] = t[i] >= w and moved < distance_m
 
 
 class StuckDetector(Monitor):
@@ -63,11 +85,8 @@ class StuckDetector(Monitor):
         if self.mode == "off":
             state.stuck = np.zeros(env.num_envs, bool)
         elif self.mode == "displacement":
-            w, pose = self.window, env.pose
-            self.track[self._rows, t % (w + 1)] = pose[:, :2]
-            old = self.track[self._rows, (t - w) % (w + 1)]  # the position w steps ago (the start early on)
-            moved = np.hypot(pose[:, 0] - old[:, 0], pose[:, 1] - old[:, 1])
-            state.stuck = (t >= w) & (moved < self.distance_m)
+            state.stuck = np.empty(env.num_envs, bool)
+            _displacement_stuck(self.track, env.pose, t, self.window, self.distance_m, state.stuck)
         else:
             better = state.distance <= self.progress_ref - self.progress_m
             self.progress_ref = np.where(better, state.distance, self.progress_ref)

@@ -18,6 +18,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from navrl.core.kernels import clip
 from navrl.tasks.terms import TaskState
 
 
@@ -71,7 +72,7 @@ def _potentials(
     out = []
     for distance in distances:
         inside = rings - np.floor((distance - goal_tolerance) / spacing)
-        out.append(table[np.clip(inside, 0, rings).astype(np.int64)])  # index: rings with r_k > d
+        out.append(table[clip(inside, 0, rings).astype(np.int64)])  # index: rings with r_k > d
     return out
 
 
