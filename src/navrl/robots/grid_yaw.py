@@ -143,6 +143,11 @@ def attitude(
         z[m] = 0.25 * (zfl + zfr + zrl + zrr)
 
 
+_ACTIONS = np.arange(3)
+_ACTIONS.flags.writeable = False
+"""Forward, right, left: every action, for the look-ahead."""
+
+
 class GridYawRobot(Robot):
     """The grid-yaw vehicle as a composed-env robot on :class:`~navrl.worlds.sources.TerrainWorlds`.
 
@@ -169,6 +174,8 @@ class GridYawRobot(Robot):
         self.candidates = np.zeros((env.num_envs, 3, 6))
         self.traversable = np.zeros((env.num_envs, 3), np.float32)
         self.last_action = np.zeros(env.num_envs, np.int64)
+        self._rows = np.arange(env.num_envs)
+        self._per_pose = np.repeat(self._rows, 3)  # the row of each of the 3 predicted poses of every row
 
     def attitude(
         self, env: ComposedEnv, rows: Any, x: NDArray[np.float64], y: NDArray[np.float64], yaw: NDArray[np.float64]
@@ -190,7 +197,7 @@ class GridYawRobot(Robot):
         self.last_action[:] = actions
         st = env.state
         if self.lookahead:  # the look-ahead already evaluated every action's next pose
-            chosen = np.take_along_axis(self.candidates, actions[:, None, None], axis=1)[:, 0]
+            chosen = self.candidates[self._rows, actions]
             st.pose = chosen[:, :3].copy()
             st.roll, st.pitch, st.z = chosen[:, 3].copy(), chosen[:, 4].copy(), chosen[:, 5].copy()
         else:
@@ -211,16 +218,16 @@ class GridYawRobot(Robot):
         sel = slice(None) if rows is None else rows
         pose = env.state.pose[sel]
         m = len(pose)
-        actions = np.broadcast_to(np.arange(3), (m, 3))
-        x, y, yaw = next_pose(self.config, pose[:, :1], pose[:, 1:2], pose[:, 2:3], actions)
-        per_pose = np.repeat(np.arange(env.num_envs) if rows is None else rows, 3)
-        roll, pitch, z = self.attitude(env, per_pose, x.ravel(), y.ravel(), yaw.ravel())
-        cand = np.stack([x.ravel(), y.ravel(), yaw.ravel(), roll, pitch, z], axis=1).reshape(m, 3, 6)
-        ok = inside(env.worlds.bounds_m, self.radius_m, cand[..., 0], cand[..., 1])
-        ok &= np.abs(cand[..., 3]) < self._tilt_limit
-        ok &= np.abs(cand[..., 4]) < self._tilt_limit
+        x, y, yaw = next_pose(self.config, pose[:, :1], pose[:, 1:2], pose[:, 2:3], _ACTIONS)  # (m, 3) each
+        x, y, yaw = x.ravel(), y.ravel(), yaw.ravel()
+        per_pose = self._per_pose if rows is None else np.repeat(rows, 3)
+        roll, pitch, z = self.attitude(env, per_pose, x, y, yaw)
+        cand = columns(x, y, yaw, roll, pitch, z).reshape(m, 3, 6)
+        ok = inside(env.worlds.bounds_m, self.radius_m, x, y)
+        ok &= np.abs(roll) < self._tilt_limit
+        ok &= np.abs(pitch) < self._tilt_limit
         self.candidates[sel] = cand
-        self.traversable[sel] = ok
+        self.traversable[sel] = ok.reshape(m, 3)
 
     def planner_info(self, env: ComposedEnv) -> dict[str, Any]:
         """``vehicle`` (:class:`GridYawVehicleConfig`); ``edge_m`` (the centre must stay this far inside the map)."""
