@@ -46,6 +46,18 @@ from navrl.envs.rough_terrain import SENSING
 LIDAR_SENSING = ("range-10", "lidar-100", "lidar-100-to-10")
 
 
+def _commit() -> str:
+    """The git commit of the navrl code that ran (``PYTHONPATH`` may point at another checkout), or ``"unknown"``."""
+    import subprocess
+
+    try:
+        where = os.path.dirname(os.path.abspath(navrl.__file__))
+        out = subprocess.run(["git", "-C", where, "describe", "--always", "--dirty"], capture_output=True, text=True)
+        return out.stdout.strip() or "unknown"
+    except OSError:
+        return "unknown"
+
+
 def _seed_of(name: str) -> int:
     """A fixed action seed per configuration (CRC-32 of its name: stable across runs and Python processes)."""
     return zlib.crc32(name.encode())
@@ -315,6 +327,7 @@ def main() -> None:
                 "platform": platform.platform(),
             },
             "navrl_version": navrl.__version__,
+            "navrl_commit": _commit(),
             "reference": {"env": "gymnasium CartPoleVectorEnv", "num_envs": 1024, **ref},
             "settings": {"seconds": args.seconds, "forced_reset": args.forced_reset, "warmup": args.warmup},
             "load_average_1min": os.getloadavg()[0],
