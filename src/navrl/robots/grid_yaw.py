@@ -18,6 +18,7 @@ which is the least-squares plane through the four contacts.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any, NamedTuple
@@ -30,7 +31,7 @@ from numpy.typing import NDArray
 from navrl.core.composed import ComposedEnv, Robot, inside
 from navrl.core.config import check_range
 from navrl.core.geometry import wrap_angle
-from navrl.core.kernels import batch_kernel
+from navrl.core.kernels import batch_kernel, columns
 from navrl.worlds.terrain import bilinear_at
 
 FORWARD, RIGHT, LEFT = 0, 1, 2
@@ -81,12 +82,18 @@ class GridYawVehicleConfig:
         return Footprint(float(self.length_m), float(self.width_m))
 
     def action_table(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """(yaw change [rad], advance [m]) for actions forward, right, left."""
-        d = math.radians(self.turn_step_deg)
-        return (
-            np.array([0.0, -d, d]),
-            np.array([self.forward_step_m, self.turn_advance_m, self.turn_advance_m]),
-        )
+        """(yaw change [rad], advance [m]) for actions forward, right, left (read-only, built once)."""
+        return _action_table(self.turn_step_deg, self.forward_step_m, self.turn_advance_m)
+
+
+@functools.lru_cache(maxsize=64)
+def _action_table(
+    turn_step_deg: float, forward_step_m: float, turn_advance_m: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    d = math.radians(turn_step_deg)
+    dyaw, advance = np.array([0.0, -d, d]), np.array([forward_step_m, turn_advance_m, turn_advance_m])
+    dyaw.flags.writeable = advance.flags.writeable = False
+    return dyaw, advance
 
 
 def next_pose(
@@ -136,6 +143,11 @@ def attitude(
         z[m] = 0.25 * (zfl + zfr + zrl + zrr)
 
 
+_ACTIONS = np.arange(3)
+_ACTIONS.flags.writeable = False
+"""Forward, right, left: every action, for the look-ahead."""
+
+
 class GridYawRobot(Robot):
     """The grid-yaw vehicle as a composed-env robot on :class:`~navrl.worlds.sources.TerrainWorlds`.
 
@@ -150,6 +162,7 @@ class GridYawRobot(Robot):
         self.radius_m = config.radius_m
         self.action_space = gym.spaces.Discrete(3)
         self.lookahead = lookahead_tilt_deg is not None
+        self._footprint = tuple(config.footprint)
         self._tilt_limit = math.radians(lookahead_tilt_deg or 0.0)
         self.candidates = np.zeros((0, 3, 6))  # per action: x, y, yaw, roll, pitch, z
         self.traversable = np.zeros((0, 3), np.float32)
@@ -161,6 +174,8 @@ class GridYawRobot(Robot):
         self.candidates = np.zeros((env.num_envs, 3, 6))
         self.traversable = np.zeros((env.num_envs, 3), np.float32)
         self.last_action = np.zeros(env.num_envs, np.int64)
+        self._rows = np.arange(env.num_envs)
+        self._per_pose = np.repeat(self._rows, 3)  # the row of each of the 3 predicted poses of every row
 
     def attitude(
         self, env: ComposedEnv, rows: Any, x: NDArray[np.float64], y: NDArray[np.float64], yaw: NDArray[np.float64]
@@ -169,7 +184,7 @@ class GridYawRobot(Robot):
         roll, pitch, z = np.empty(len(x)), np.empty(len(x)), np.empty(len(x))
         pose = (np.ascontiguousarray(a) for a in (x, y, yaw))
         hm = env.worlds.pool.heightmaps  # type: ignore[attr-defined]
-        attitude(*hm, env.world[rows], *pose, *self.config.footprint, roll, pitch, z)
+        attitude(*hm, env.world[rows], *pose, *self._footprint, roll, pitch, z)
         return roll, pitch, z
 
     def place(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
@@ -182,12 +197,12 @@ class GridYawRobot(Robot):
         self.last_action[:] = actions
         st = env.state
         if self.lookahead:  # the look-ahead already evaluated every action's next pose
-            chosen = np.take_along_axis(self.candidates, actions[:, None, None], axis=1)[:, 0]
+            chosen = self.candidates[self._rows, actions]
             st.pose = chosen[:, :3].copy()
             st.roll, st.pitch, st.z = chosen[:, 3].copy(), chosen[:, 4].copy(), chosen[:, 5].copy()
         else:
             x, y, yaw = next_pose(self.config, st.pose[:, 0], st.pose[:, 1], st.pose[:, 2], actions)
-            st.pose = np.stack([x, y, yaw], axis=1)
+            st.pose = columns(x, y, yaw)
             st.roll, st.pitch, st.z = self.attitude(env, slice(None), x, y, yaw)
         return self._after_step(env)
 
@@ -203,16 +218,16 @@ class GridYawRobot(Robot):
         sel = slice(None) if rows is None else rows
         pose = env.state.pose[sel]
         m = len(pose)
-        actions = np.broadcast_to(np.arange(3), (m, 3))
-        x, y, yaw = next_pose(self.config, pose[:, :1], pose[:, 1:2], pose[:, 2:3], actions)
-        per_pose = np.repeat(np.arange(env.num_envs) if rows is None else rows, 3)
-        roll, pitch, z = self.attitude(env, per_pose, x.ravel(), y.ravel(), yaw.ravel())
-        cand = np.stack([x.ravel(), y.ravel(), yaw.ravel(), roll, pitch, z], axis=1).reshape(m, 3, 6)
-        ok = inside(env.worlds.bounds_m, self.radius_m, cand[..., 0], cand[..., 1])
-        ok &= np.abs(cand[..., 3]) < self._tilt_limit
-        ok &= np.abs(cand[..., 4]) < self._tilt_limit
+        x, y, yaw = next_pose(self.config, pose[:, :1], pose[:, 1:2], pose[:, 2:3], _ACTIONS)  # (m, 3) each
+        x, y, yaw = x.ravel(), y.ravel(), yaw.ravel()
+        per_pose = self._per_pose if rows is None else np.repeat(rows, 3)
+        roll, pitch, z = self.attitude(env, per_pose, x, y, yaw)
+        cand = columns(x, y, yaw, roll, pitch, z).reshape(m, 3, 6)
+        ok = inside(env.worlds.bounds_m, self.radius_m, x, y)
+        ok &= np.abs(roll) < self._tilt_limit
+        ok &= np.abs(pitch) < self._tilt_limit
         self.candidates[sel] = cand
-        self.traversable[sel] = ok
+        self.traversable[sel] = ok.reshape(m, 3)
 
     def planner_info(self, env: ComposedEnv) -> dict[str, Any]:
         """``vehicle`` (:class:`GridYawVehicleConfig`); ``edge_m`` (the centre must stay this far inside the map)."""
