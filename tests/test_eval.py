@@ -88,7 +88,7 @@ def test_tables_and_report_files(tmp_path):
     row = next(r for r in t3 if r["method"] == "random (zero)" and r["metric"] == "steps")
     steps = [r.steps for r in evals[1].records]
     assert (row["min"], row["median"], row["max"]) == (min(steps), float(np.median(steps)), max(steps))
-    from navrl.cli import _terrain_lookup
+    from navrl.cli.evaluate import _terrain_lookup
 
     out = write_report(
         tmp_path / "run", evals, test_set=SMALL, command="navrl eval ...", terrain_of=_terrain_lookup(SMALL)

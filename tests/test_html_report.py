@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from navrl.cli import _terrain_lookup
+from navrl.cli.evaluate import _terrain_lookup
 from navrl.eval.evaluate import evaluate
 from navrl.eval.html_report import build_report, success_intervals, write_html_report
 from navrl.eval.report import write_report

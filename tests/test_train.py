@@ -251,7 +251,8 @@ def test_recurrent_ppo_trains_evaluates_and_loads(tmp_path):
 def test_navrl_train_takes_a_scenario_by_name_and_navrl_export_ships_the_final_model(tmp_path, capsys):
     """The one training path for LidarNav (the scenario sets the sensing) and the one shipping path
     (``--model final`` for runs shipped as they ended, ``--label`` for the name tables print)."""
-    from navrl.cli import _train_sensing, main
+    from navrl.cli import main
+    from navrl.cli.train import _train_sensing
 
     run, shipped = tmp_path / "run", tmp_path / "shipped"
     fast = ["--set", "num_envs=8", "--set", "hyperparams.n_steps=16", "--set", "hyperparams.batch_size=64"]

@@ -1,0 +1,5 @@
+"""``python -m navrl.cli``: the ``navrl`` command line."""
+
+from navrl.cli import main
+
+raise SystemExit(main())
