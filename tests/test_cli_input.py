@@ -179,13 +179,19 @@ def test_fuzzed_overrides_resolve_or_fail_with_a_value_error(pairs):
 
 @pytest.mark.parametrize(
     ("extra", "refused"),
-    [(["--set", "hyperparams.gamma=0.9"], "['hyperparams.gamma']"), (["--seed", "3"], "['--seed']")],
+    [(["--set", "hyperparams.gamma=0.9"], "['hyperparams.gamma']"), (["--seed", "3"], "['seed']")],
 )
 def test_a_resume_changing_what_is_learned_is_refused(run, tmp_path, capsys, extra, refused):
     copy = tmp_path / "run"
     shutil.copytree(run, copy)
     assert main(["train", "--resume", "--no-progress", *extra, "--out", str(copy)]) == 2
     assert f"it may change only --timesteps and --set max_minutes=, not {refused}" in _error(capsys)
+
+
+def test_a_resume_may_repeat_the_options_that_started_the_run(run, tmp_path):
+    copy = tmp_path / "run"
+    shutil.copytree(run, copy)
+    assert main(["train", "--resume", *TINY, "--set", "eval_test_set=''", "--out", str(copy)]) == 0
 
 
 def test_a_finished_run_is_extended_by_a_resume_with_more_timesteps(run, tmp_path):

@@ -117,20 +117,34 @@ RESUME_OPTIONS = ("max_minutes",)
 
 def _extended(config: Any, args: argparse.Namespace) -> Any:
     """The saved ``config`` with a resume's ``--timesteps`` and ``--set max_minutes=`` applied (a longer or
-    time-boxed continuation); any other option is refused, naming it: the run would change what it learns."""
-    from navrl.agents.train import parse_overrides
+    time-boxed continuation). Other ``--set`` options and ``--seed`` may repeat the run's own values (the
+    command that started it, run again with ``--resume``); one that would change them is refused, naming
+    it: the run would change what it learns."""
+    from navrl.agents.agent_file import flatten
+    from navrl.agents.train import parse_overrides, resolve_config
 
     overrides = parse_overrides(args.set)
-    keys = [item.partition("=")[0].strip() for item in args.set]
-    refused = sorted(set(keys) - set(RESUME_OPTIONS)) + (["--seed"] if args.seed is not None else [])
-    if refused:
-        raise ValueError(
-            f"--resume continues the run on its saved config; it may change only --timesteps and --set "
-            f"{'/'.join(RESUME_OPTIONS)}=, not {refused}"
-        )
+    if args.seed is not None:
+        overrides["seed"] = args.seed
+    given = {k: v for k, v in overrides.items() if k not in RESUME_OPTIONS}
+    if given:  # resolved as a fresh run of the same env, algorithm and sensing would resolve them
+        fresh = flatten(asdict(resolve_config(config.env_id, config.algo, config.sensing, given)))
+        saved = flatten(asdict(config))
+        keys = [item.partition("=")[0].strip() for item in args.set] + (["seed"] if args.seed is not None else [])
+        changed = sorted(
+            k for k in keys
+            if k not in RESUME_OPTIONS
+            and any(fresh.get(f) != saved.get(f) for f in set(fresh) | set(saved) if f == k or f.startswith(f"{k}."))
+        )  # fmt: skip
+        if changed:
+            raise ValueError(
+                f"--resume continues the run on its saved config; it may change only --timesteps and --set "
+                f"{'/'.join(RESUME_OPTIONS)}=, not {changed}"
+            )
+    extension = {k: v for k, v in overrides.items() if k in RESUME_OPTIONS}
     if args.timesteps is not None:
-        overrides["timesteps"] = args.timesteps
-    return replace(config, **overrides) if overrides else config
+        extension["timesteps"] = args.timesteps
+    return replace(config, **extension) if extension else config
 
 
 def _train_sensing(env_id: str, sensing: str | None, overrides: dict[str, Any]) -> str:
