@@ -68,7 +68,7 @@ def test_presets_and_overrides():
         parse_overrides(["gamma"])
     with pytest.raises(
         ValueError,
-        match=r"unknown algorithm 'xyz'; known: a2c, dqn, ppo, rainbow, rainbow-lstm, recurrent-ppo, sac",
+        match=r"unknown algorithm 'xyz'; known: a2c, dagger, dqn, ppo, rainbow, rainbow-lstm, recurrent-ppo, sac",
     ):
         resolve_config("navrl/RoughTerrain-v0", "xyz", "zero")
     with pytest.raises(ValueError, match=r"unknown train option\(s\) \['epochs'\]"):
