@@ -25,7 +25,9 @@ def _train_arguments(parser: argparse.ArgumentParser) -> None:
         help="env scenario (LidarNav: no-obstacles, range-15, lidar-15, lidar-15-down-10); same as --set env.scenario=",
     )
     parser.add_argument(
-        "--algo", default="ppo", help="ppo, a2c, dqn, sac, recurrent-ppo, rainbow, rainbow-lstm, dagger (imitation), or a registered one"
+        "--algo",
+        default="ppo",
+        help="ppo, a2c, dqn, sac, recurrent-ppo, rainbow, rainbow-lstm, dagger (imitation), or a registered one",
     )
     parser.add_argument("--timesteps", type=int, default=None, help="total env steps (default: 1,000,000)")
     parser.add_argument("--seed", type=int, default=None)
