@@ -175,8 +175,14 @@ _NO_STRIDES = np.zeros((0, 0, 0), np.uint8)
 """``open_floor`` for world sources without one: every cell is visited."""
 
 
+SURFACE_NONE, SURFACE_SIDE_X, SURFACE_SIDE_Y, SURFACE_TOP, SURFACE_FLOOR, SURFACE_CEILING = 0, 1, 2, 3, 4, 5
+"""Codes of the surface a pixel hits (:func:`cast_columns` ``surface``): nothing within range, the side face of a
+box entered across an x = const (``SIDE_X``) or a y = const (``SIDE_Y``) cell boundary, a box top, the floor
+plane, the ceiling. A camera standing inside a box sees a side at distance 0 whose axis reads ``SIDE_X``."""
+
+
 @batch_kernel("rows", min_parallel=8)
-def render_columns(
+def cast_columns(
     heights: NDArray[np.float32],
     labels: NDArray[np.uint8],
     x0: float,
@@ -197,8 +203,13 @@ def render_columns(
     wall_label: int,
     depth: NDArray[np.float32],
     label: NDArray[np.uint8],
+    surface: NDArray[np.uint8],
+    hit_cell: NDArray[np.int32],
 ) -> None:
-    """Render robot ``rows[k]``'s depth and label images into ``depth[rows[k]]``, ``label[rows[k]]`` (module docstring).
+    """Render robot ``rows[k]``'s depth and label images into ``depth[rows[k]]``, ``label[rows[k]]`` (module
+    docstring), and where ``surface`` is (N, H, W) rather than empty (0, 0, 0), what each pixel hit: its
+    ``SURFACE_*`` code and, in ``hit_cell``, the cell (ix, iy) whose box it hit as ``(iy + 1) (W + 2) + ix + 1``
+    (the first cell outside the plan is at most one beyond its edge; -1 on floor, ceiling and no hit).
 
     Robot i stands at ``pose[i]`` = (x, y, yaw), height ``z[i]``, on plan ``world[i]``. Labels are resolved
     to ``cast_range`` (>= ``max_range``) along the optical axis, depths truncated at ``max_range``.
@@ -207,6 +218,7 @@ def render_columns(
     """
     ny, nx = heights.shape[1], heights.shape[2]
     strides = open_floor.shape[0] > 0
+    record = surface.shape[0] > 0
     n_rows = row_tan.shape[0]
     for k in nb.prange(rows.shape[0]):
         i = rows[k]
@@ -237,6 +249,7 @@ def render_columns(
             lo, hi = 0, n_rows - 1  # the unresolved rows
             m_lo, m_hi = row_tan[lo] * inv_norm, row_tan[hi] * inv_norm  # their slopes [m/m]
             t_in = 0.0
+            axis = SURFACE_SIDE_X  # the boundary the traversal entered the current cell across
             t_event = 0.0  # before this [cells], a bare-floor cell resolves no row
             while lo <= hi:
                 t_out = min(t_max_x, t_max_y, reach)
@@ -247,13 +260,24 @@ def render_columns(
                     while True:  # box side and top faces, floor: a run of the lowest rows
                         if cz + m_hi * r_in < h:
                             r = r_in
+                            face = axis
                         elif m_hi < 0.0 and cz + m_hi * r_out < h:
-                            r = max((h - cz) / m_hi, r_in)
+                            r = (h - cz) / m_hi
+                            face = SURFACE_TOP
+                            if r <= r_in:
+                                r, face = r_in, axis
                         else:
                             break
                         d = r * inv_norm
                         depth[i, hi, j] = d if d < max_range else max_range
                         label[i, hi, j] = (labels[w, iy, ix] if h > 0.0 else floor_label) if inside else wall_label
+                        if record:
+                            if h > 0.0 or not inside:
+                                surface[i, hi, j] = face
+                                hit_cell[i, hi, j] = (iy + 1) * (nx + 2) + ix + 1
+                            else:
+                                surface[i, hi, j] = SURFACE_FLOOR
+                                hit_cell[i, hi, j] = -1
                         hi -= 1
                         if hi < lo:
                             break
@@ -262,6 +286,9 @@ def render_columns(
                         d = max((ceiling - cz) / m_lo, r_in) * inv_norm
                         depth[i, lo, j] = d if d < max_range else max_range
                         label[i, lo, j] = ceiling_label
+                        if record:
+                            surface[i, lo, j] = SURFACE_CEILING
+                            hit_cell[i, lo, j] = -1
                         lo += 1
                         m_lo = row_tan[lo] * inv_norm if lo < n_rows else 0.0
                     # where the floor or the ceiling next resolves a row
@@ -286,12 +313,27 @@ def render_columns(
                 if t_max_x < t_max_y:
                     ix += step_x
                     t_max_x += t_delta_x
+                    axis = SURFACE_SIDE_X
                 else:
                     iy += step_y
                     t_max_y += t_delta_y
+                    axis = SURFACE_SIDE_Y
             for r_ in range(lo, hi + 1):  # nothing within range
                 depth[i, r_, j] = max_range
                 label[i, r_, j] = NO_LABEL
+                if record:
+                    surface[i, r_, j] = SURFACE_NONE
+                    hit_cell[i, r_, j] = -1
+
+
+_NO_SURFACE = np.zeros((0, 0, 0), np.uint8)
+_NO_CELL = np.zeros((0, 0, 0), np.int32)
+
+
+def render_columns(*args: Any) -> None:
+    """:func:`cast_columns` without the surface record: the depth camera's kernel, called with the arguments of
+    :func:`cast_columns` up to ``label`` (``render_columns(*stack, open_floor, world, ..., depth, label)``)."""
+    cast_columns(*args, _NO_SURFACE, _NO_CELL)
 
 
 @batch_kernel("rows", min_parallel=64)
