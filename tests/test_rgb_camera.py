@@ -150,3 +150,19 @@ def test_shipped_references_are_the_generated_screens() -> None:
 def test_rgb_config_rejects_bad_values(kwargs: dict, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         RGBCameraConfig(**kwargs)
+
+
+def test_open_floor_stride_terminates_where_it_hung() -> None:
+    """Regression: at this office pose a stride landed on the next floor crossing in a cell whose exit rounded
+    below it, and jumped there forever. With strides the image equals the cast without them."""
+    plan = viktoria_office(0)
+    st = stack_plans([plan])
+    cam = CameraConfig(height=64, width=64, hfov_deg=90.0, max_range_m=10.0)
+    out = []
+    for of in (open_floor_distance(plan.heights)[None], np.zeros((0, 0, 0), np.uint8)):
+        depth, label = np.zeros((1, 64, 64), np.float32), np.zeros((1, 64, 64), np.uint8)
+        render_columns(*st, of, np.zeros(1, np.int64), np.array([[9.4, 1.0, 0.0]]), np.array([1.3]),
+                       np.zeros(1, np.int64), cam.column_tangents(), cam.row_tangents(), 10.0, 10.0, FLOOR, CEILING,
+                       WALL, depth, label)  # fmt: skip
+        out.append(depth)
+    np.testing.assert_allclose(out[0], out[1], rtol=1e-5, atol=1e-5)

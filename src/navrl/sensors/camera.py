@@ -299,7 +299,9 @@ def cast_columns(
                     # bare floor within D - 1 cells (open_floor D): no row resolves before the next floor or
                     # ceiling event, so stride D - 2 cells (one spare for rounding) and restart the traversal
                     t_next = min(t_in + (open_floor[w, iy, ix] - 2.0), t_event, reach)
-                    if t_next > t_out:
+                    # t_next > t_in too: a jump that lands on t_event in a cell whose exit rounds below it would
+                    # land there again and again (it hung in the seed-004 office); then step on instead
+                    if t_next > t_out and t_next > t_in:
                         t_in = t_next
                         ix, iy = math.floor(px + t_in * dx), math.floor(py + t_in * dy)
                         if dx != 0.0:
