@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -328,12 +329,13 @@ class ObjectDetector:
         depth: Any,
         pose: Any,
         timings: dict[str, float] | None = None,
+        clock: Callable[[], float] = time.perf_counter,
     ) -> Detections:
         """The objects in ``image`` (camera-sized RGB or grayscale uint8) with ``depth`` (``depth_shape``, the
         distance to the image plane [m]) from a camera at ``pose`` (x, y, yaw, z); ``timings`` accumulates
-        seconds per :data:`STAGES`."""
+        seconds of ``clock`` (wall time; ``time.thread_time`` for CPU time) per :data:`STAGES`."""
         c, cam = self.config, self.camera
-        t0 = time.perf_counter()
+        t0 = clock()
         gray = _gray(image, "ObjectDetector.detect image")
         if gray.shape != (cam.height, cam.width):
             raise ValueError(f"ObjectDetector.detect image must be {cam.height} x {cam.width}; got {gray.shape}")
@@ -344,7 +346,7 @@ class ObjectDetector:
         if pose.shape != (4,) or not np.isfinite(pose).all():
             raise ValueError(f"ObjectDetector.detect pose must be a finite (x, y, yaw, z); got {pose!r}")
         kp, desc = self.sift.detectAndCompute(gray, None)
-        t1 = time.perf_counter()
+        t1 = clock()
         out = Detections(keypoints=len(kp))
         labels = np.zeros(0, np.int64)
         if len(kp) > 0:
@@ -353,7 +355,7 @@ class ObjectDetector:
             if bw >= c.min_bandwidth_px and bw > 0.0:
                 labels, centres = mean_shift(pts, bw, c.max_iter)
                 out.clusters = len(centres)
-        t2 = time.perf_counter()
+        t2 = clock()
         found: list[tuple[NDArray[np.float64], int, int]] = []
         if out.clusters:
             qi, ti, ri = ratio_matches(desc, self.train, self.segments, c.ratio)
@@ -383,14 +385,14 @@ class ObjectDetector:
                     if c.refine:
                         box = self._refine(h, r, qi[ri == r], ti[ri == r], frame_pts, box)
                     found.append((box, r, n_in))
-        t3 = time.perf_counter()
+        t3 = clock()
         if found:
             out.corners = np.stack([b for b, _, _ in found])
             out.reference = np.array([r for _, r, _ in found], np.int64)
             out.inliers = np.array([n for _, _, n in found], np.int64)
             out.pixel = out.corners.mean(axis=1) + 0.5  # OpenCV's pixel centres at 0; continuous at + 0.5
             out.points = unproject(out.pixel, dep, cam, pose)
-        t4 = time.perf_counter()
+        t4 = clock()
         if timings is not None:
             for name, dt in zip(STAGES, (t1 - t0, t2 - t1, t3 - t2, t4 - t3), strict=True):
                 timings[name] = timings.get(name, 0.0) + dt
