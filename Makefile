@@ -11,6 +11,9 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet --upgrade pip
 	# The CPU wheel first: a plain `torch` requirement would pull a multi-GB CUDA build.
 	$(PY) -m pip install --quiet torch==2.13.0
+	# The OpenCV that drew the shipped screen PNGs and made results/object-search (navrl.sensors.textures):
+	# another one rasterises their text and finds SIFT keypoints slightly differently.
+	$(PY) -m pip install --quiet opencv-python-headless==5.0.0.93
 	$(PY) -m pip install --quiet -e '.[dev,zoo,report,sweep]'
 	@touch $(STAMP)
 

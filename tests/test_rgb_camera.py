@@ -134,11 +134,23 @@ def test_deterministic_noise_blur_and_office_monitors(office: tuple) -> None:
 
 
 def test_shipped_references_are_the_generated_screens() -> None:
+    """Exactly under the OpenCV that drew them; under another (its text rasterised differently) the same
+    screens up to the text: most pixels equal and a high normalised cross-correlation."""
+    import cv2
+
+    from navrl.sensors.textures import SCREENS_MADE_WITH
+
     refs = reference_images()
     assert len(refs) == N_SCREENS == 3
     for k, ref in enumerate(refs):
         assert ref.shape == (*SCREEN_PX, 3) and ref.dtype == np.uint8
-        assert np.array_equal(ref, screen_image(k))
+        drawn = screen_image(k)
+        if cv2.__version__ == SCREENS_MADE_WITH:
+            assert np.array_equal(ref, drawn)
+        else:
+            a, b = ref.astype(float).ravel(), drawn.astype(float).ravel()
+            ncc = np.dot(a - a.mean(), b - b.mean()) / (np.std(a) * np.std(b) * a.size)
+            assert np.mean(np.all(ref == drawn, axis=2)) > 0.85 and ncc > 0.9, (k, ncc)
     assert not np.array_equal(refs[0], refs[1])
 
 

@@ -8,7 +8,8 @@ clamp a ``SCREEN_PX`` image that covers the screen once. Screens are synthetic d
 seed: rich and non-repeating, as SIFT needs, and distinct from each other. Their images ship as PNGs
 (:func:`reference_images`, ``sensors/screens/screen_K.png``) and are both what the camera renders on the
 screens and the detector's reference images; :func:`screen_image` regenerates them (the PNGs hold what
-it drew, and a test checks that they still agree).
+it drew with OpenCV :data:`SCREENS_MADE_WITH`; another OpenCV rasterises the text slightly differently, so
+the PNGs, not the generator, are what every render and detection reads).
 
 :class:`TextureAtlas` packs every material's mip pyramid (each level half the last, by area averaging) into
 one flat array, the form the camera's numba kernel samples (trilinear: bilinear within the two levels
@@ -32,6 +33,8 @@ MATERIALS = ("wall", "floor", "ceiling", "desk", "chair", "casing", "other")
 WALL_M, FLOOR_M, CEILING_M, DESK_M, CHAIR_M, CASING_M, OTHER_M = range(len(MATERIALS))
 SCREEN_BASE = len(MATERIALS)
 """Material index of screen 0."""
+SCREENS_MADE_WITH = "5.0.0"
+"""The OpenCV version that drew the shipped screen PNGs (:func:`screen_image` equals them exactly under it)."""
 N_SCREENS = 3
 """Reference images shipped (the seed searched for three screenshots)."""
 SCREEN_PX = (234, 276)
