@@ -234,7 +234,12 @@ def test_export_copies_the_best_agent_with_its_training_record(tmp_path):
     record = meta["training"]
     assert record["config"]["timesteps"] == 4096 and record["steps"] >= 4096 and record["wall_s"] > 0
     assert 0.0 <= record["best_eval_success"] <= 1.0
-    assert AgentPolicy(path).name == "my-agent"
+    shipped = AgentPolicy(path)
+    assert shipped.name == "my-agent"
+    kept = AgentPolicy(tmp_path / "run" / "best_model.zip")
+    assert len(kept.model.policy.optimizer.state) > 0 and len(shipped.model.policy.optimizer.state) == 0  # not shipped
+    for a, b in zip(kept.model.policy.parameters(), shipped.model.policy.parameters(), strict=True):
+        assert a.equal(b)  # the weights are
 
 
 def test_recurrent_ppo_trains_evaluates_and_loads(tmp_path):

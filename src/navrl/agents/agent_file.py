@@ -159,7 +159,8 @@ def export_agent(
 
     The record (``meta["training"]``): the run's resolved config, its steps, the wall time it took
     (``time/elapsed_s`` of ``progress.csv``, summed over the resumed parts of the run) and the best
-    evaluation success. This is the one
+    evaluation success. The optimizer's running moments are not shipped (they are twice the weights'
+    size; training from a shipped agent starts them afresh). This is the one
     way agents are shipped into ``navrl/agents/shipped/`` (``navrl export RUN --name NAME``); they
     then load as ``agent:NAME``.
 
@@ -188,6 +189,9 @@ def export_agent(
     evals = [float(r["eval/success_rate"]) for r in rows if r.get("eval/success_rate")]
     rows = [r for r in rows if r.get("time/elapsed_s")]
     agent, meta = load_model(source)
+    optimizer = getattr(getattr(agent, "policy", None), "optimizer", None)
+    if optimizer is not None:  # Adam's running moments: twice the weights' size, and a shipped agent is for running
+        optimizer.state.clear()
     meta = {**meta, "name": label or name}
     meta["training"] = {
         "config": config["config"],
