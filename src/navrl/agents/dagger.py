@@ -65,9 +65,11 @@ class Aggregate:
                 self.data[key] = np.zeros((capacity, *shape), np.float16 if floating else box.dtype)
         self.actions = np.zeros(capacity, np.int64)
 
-    def add(self, obs: Any, actions: NDArray[np.int64]) -> None:
+    def add(self, obs: Any, actions: NDArray[np.int64], rows: NDArray[np.int64] | None = None) -> None:
+        """Offer the batch rows ``rows`` (all when None) of ``obs`` with their ``actions`` (one per batch row)."""
         obs = obs if isinstance(obs, dict) else {"": obs}
-        n = len(actions)
+        offered = np.arange(len(actions)) if rows is None else rows
+        n = len(offered)
         slots = np.arange(self.seen, self.seen + n)
         free = slots < self.capacity
         draws = self.rng.integers(0, slots + 1)  # reservoir: sample t replaces a uniform slot w.p. C / (t + 1)
@@ -77,7 +79,7 @@ class Aggregate:
         self.size = min(self.seen, self.capacity)
         if not keep.any():
             return
-        rows, slots = np.flatnonzero(keep), slots[keep]
+        rows, slots = offered[keep], slots[keep]  # the batch rows kept: each entry is copied once
         for key, store in self.data.items():
             values = np.asarray(obs[key])[rows]
             store[slots] = np.packbits(values.reshape(len(rows), -1), axis=1) if key in self.packed else values
@@ -192,7 +194,7 @@ class DAgger(PPO):
             keep = ~done | (rng.random(len(expert)) < self.done_keep)
             if keep.any():
                 rows = np.flatnonzero(keep)
-                self._data.add(_rows(obs, rows), expert[rows])
+                self._data.add(obs, expert, rows)
                 self._new_samples += len(rows)
             agree, total = agree + int((student == expert).sum()), total + len(expert)
             actions = np.where(rng.random(len(expert)) < beta, expert, student)
@@ -236,7 +238,3 @@ class DAgger(PPO):
         self.logger.record("train/bc_accuracy", float(np.mean(hits)))
         self.logger.record("train/dataset_size", self._data.size)
         self.logger.record("train/n_updates", self._n_updates)
-
-
-def _rows(obs: Any, rows: NDArray[np.int64]) -> Any:
-    return {k: np.asarray(v)[rows] for k, v in obs.items()} if isinstance(obs, dict) else np.asarray(obs)[rows]

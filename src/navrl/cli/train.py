@@ -132,12 +132,7 @@ def _extended(config: Any, args: argparse.Namespace) -> Any:
     if given:  # resolved as a fresh run of the same env, algorithm and sensing would resolve them
         fresh = flatten(asdict(resolve_config(config.env_id, config.algo, config.sensing, given)))
         saved = flatten(asdict(config))
-        keys = [item.partition("=")[0].strip() for item in args.set] + (["seed"] if args.seed is not None else [])
-        changed = sorted(
-            k for k in keys
-            if k not in RESUME_OPTIONS
-            and any(fresh.get(f) != saved.get(f) for f in set(fresh) | set(saved) if f == k or f.startswith(f"{k}."))
-        )  # fmt: skip
+        changed = sorted(k for k in flatten(given) if fresh.get(k) != saved.get(k))
         if changed:
             raise ValueError(
                 f"--resume continues the run on its saved config; it may change only --timesteps and --set "
