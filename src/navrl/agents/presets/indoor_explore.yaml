@@ -68,7 +68,7 @@ dagger:
   checkpoint_every: 200000
   hyperparams:
     teacher: frontier
-    teacher_options: {replan: always}  # on indoor-explore-val: 96 % success in 483 steps, vs 93 % in 636 (replan: target)
+    teacher_options: {replan: always}  # indoor-explore-val: 96 % in 483 steps vs 93 % in 636 (benchmarks/frontier_replan.py)
     beta: 1.0
     beta_decay: 0.8
     capacity: 300000
