@@ -87,7 +87,13 @@ def _training(agent: str) -> dict[str, Any]:
     # agent files before `selected_on` was recorded were kept as the best evaluation on rough-terrain-100
     selected = meta.get("selected_on", "rough-terrain-100")
     steps = record.get("steps", meta.get("timesteps"))
-    return {"steps": steps, "wall_s": record.get("wall_s"), "selected_on": selected}
+    score = meta.get("selection_success")
+    return {
+        "steps": steps,
+        "wall_s": record.get("wall_s"),
+        "selected_on": selected,
+        "selection_pct": None if score is None else 100.0 * score,
+    }
 
 
 def main(argv: list[str] | None = None) -> Path:
@@ -143,12 +149,13 @@ def _markdown(rows: list[dict[str, Any]], test_set: Any, command: str) -> str:
         "immediate vs ego-graph depth 1, local vs ego-graph depth 5); wins / losses: the cases only the",
         "agent / only the baseline solved, p: the two-sided exact sign test on them. +3, p<.05: at least",
         f"{MARGIN_PCT:g} points above the matching baseline with p < {ALPHA:g} (issue 15's bar). Selected on: the",
-        "set whose periodic evaluations chose the kept model (never the reporting set). Steps: env steps of",
-        "the kept model; wall: the whole training run on this 2-core CPU (evaluations included).",
+        "set whose periodic evaluations chose the kept model (never the reporting set); Val: the kept model's",
+        "score there. Steps: env steps of the kept model; wall: the whole training run on this 2-core CPU",
+        "(evaluations included; a resumed run's parts summed).",
         "",
         "| Approach | Sensing | Success (%) | Success [95 %] | Seed (%) | Beats baseline | +3, p<.05 "
-        "| Wins / losses | p (sign test) | Selected on | Avg planning time (s) | Steps | Wall (min) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| Wins / losses | p (sign test) | Selected on | Val (%) | Avg planning time (s) | Steps | Wall (min) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         seed = "" if r["seed_pct"] is None else f"{r['seed_pct']}"
@@ -162,12 +169,31 @@ def _markdown(rows: list[dict[str, Any]], test_set: Any, command: str) -> str:
         wins = f"{paired['wins']} / {paired['losses']}" if paired else ""
         p = "" if paired is None else p_value(paired["p"])
         digits = 0 if len(test_set.cases) <= 100 else 1
+        val = "" if r.get("selection_pct") is None else f"{r['selection_pct']:.1f}"
         lines.append(
             f"| {approach} | {sensing} | {r['success_pct']:.{digits}f} | {low:.{digits}f}-{high:.{digits}f} | {seed} "
-            f"| {r['beats']} | {r['meets_margin']} | {wins} | {p} | {r.get('selected_on', '')} "
+            f"| {r['beats']} | {r['meets_margin']} | {wins} | {p} | {r.get('selected_on', '')} | {val} "
             f"| {r['avg_planning_time_s']:.2e} | {steps} | {wall} |"
         )
-    return "\n".join(lines) + "\n"
+    return "\n".join([*lines, "", _bar(rows)]) + "\n"
+
+
+def _bar(rows: list[dict[str, Any]]) -> str:
+    """One sentence: for which Rainbow-LSTM rows issue 15's bar holds, with each row's gap and p."""
+    success = {r["approach"].split(" (")[0]: r["success_pct"] for r in rows}
+
+    def gap(r: dict[str, Any]) -> str:
+        paired = r["paired"][0]
+        points = r["success_pct"] - success[paired["baseline"]]
+        return f"`{r['approach'].split(' (')[0]}` {points:+.1f} vs {paired['baseline']} (p = {p_value(paired['p'])})"
+
+    learned = [r for r in rows if r["kind"].startswith("Rainbow-LSTM")]
+    held = [gap(r) for r in learned if r["meets_margin"] == "yes"]
+    missed = [gap(r) for r in learned if r["meets_margin"] != "yes"]
+    return (
+        f"Issue 15's bar (+{MARGIN_PCT:g} points, p < {ALPHA:g}) holds for {len(held)} of {len(learned)} "
+        f"Rainbow-LSTM rows: {'; '.join(held) or 'none'}. Not for: {'; '.join(missed) or 'none'}."
+    )
 
 
 if __name__ == "__main__":

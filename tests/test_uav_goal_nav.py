@@ -373,3 +373,24 @@ def test_the_ppo_preset_builds_a_gaussian_policy_on_the_image_stack(monkeypatch:
     flat = resolve_config(ENV_ID, "ppo", "state", {"num_envs": 2, "hyperparams": {"n_steps": 8, "batch_size": 16}})
     assert flat.hyperparams["policy_kwargs"]["features_extractor_class"] == "FlattenExtractor"
     assert build_model(flat, make_env(flat, 0)).predict(make_env(flat, 1).reset())[0].shape == (2, 3)
+
+
+def test_an_agent_trained_at_another_control_rate_is_evaluated_at_it(tmp_path: Any) -> None:
+    """``drone`` is adopted from the agent (like its preset): a run at decimation 16 is evaluated at 16 on a
+    test set that does not name it (its episodes then last at most 16 s / 0.064 s = 250 steps)."""
+    import dataclasses
+
+    from navrl.agents.agent_file import AgentPolicy
+    from navrl.cli import main
+    from navrl.eval.evaluate import evaluate
+
+    out = tmp_path / "run"
+    args = ["train", "--env", ENV_ID, "--algo", "ppo", "--sensing", "state", "--timesteps", "64", "--no-progress",
+            "--set", "num_envs=4", "--set", "hyperparams.n_steps=16", "--set", "hyperparams.batch_size=32",
+            "--set", "eval_test_set=''", "--set", "env.drone.controller.decimation=16", "--out", str(out)]  # fmt: skip
+    assert main(args) == 0
+    test_set = load_test_set("uav-goal-nav-val")
+    small = dataclasses.replace(test_set, cases=test_set.cases[:3])
+    result = evaluate(AgentPolicy(out / "final_model.zip"), small)
+    assert len(result.records) == 3 and all(r.steps <= 250 for r in result.records)
+    assert any(r.steps > 0 for r in result.records)

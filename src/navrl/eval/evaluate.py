@@ -76,10 +76,12 @@ class Evaluation:
         return str(self.options.get("scenario", ""))
 
 
-ADOPTED = ("scenario", "preset", "frontier_field")
+ADOPTED = ("scenario", "preset", "frontier_field", "drone")
 """Env options an agent brings to its evaluation unless told otherwise: the named task variant it
-was trained in (LidarNav's seed 002 scenarios, IndoorExplore's seed 001 presets) and what it
-observes beyond its sensing (IndoorExplore's frontier field). Everything else
+was trained in (LidarNav's seed 002 scenarios, IndoorExplore's seed 001 presets), what it
+observes beyond its sensing (IndoorExplore's frontier field) and the drone it was trained to fly
+(the UAV envs' ``drone``: its actions, control rate and controller, e.g. UAVGoalNav's
+``drone.controller.decimation``). Everything else
 it was trained with is compared, not taken over (a test set defines its worlds; see :meth:`AgentPolicy.check_env`)."""
 
 
