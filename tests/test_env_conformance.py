@@ -11,6 +11,7 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import navrl
+from lockstep import assert_rows_are_singles, assert_same
 from navrl.core.single import SingleEnv
 from navrl.envs.registration import sensing_modes
 from navrl.envs.rough_terrain import SENSING, RoughTerrainEnv
@@ -31,15 +32,6 @@ TIME_LIMITS = {
     "navrl/WaypointNav3D-v0": 512,
     "navrl/WaypointExplore-v0": 128,
 }
-
-
-def _leaves(obs):
-    return [obs[k] for k in sorted(obs)] if isinstance(obs, dict) else [obs]
-
-
-def _assert_same(a, b):
-    for x, y in zip(_leaves(a), _leaves(b), strict=True):
-        np.testing.assert_array_equal(x, y)
 
 
 def test_every_id_is_registered_with_a_time_limit():
@@ -89,10 +81,10 @@ def test_same_seed_same_rollout_and_pickle_round_trip(env_id, sensing):
     assert len(first) == len(second)
     for a, b in zip(first, second, strict=True):
         if isinstance(a, tuple):
-            _assert_same(a[0], b[0])
+            assert_same(a[0], b[0])
             assert a[1:] == b[1:]
         else:
-            _assert_same(a, b)
+            assert_same(a, b)
     # The clone taken at step 60 continues exactly as the original did.
     original = gym.make(env_id, sensing=sensing)
     original.reset(seed=7)
@@ -103,10 +95,10 @@ def test_same_seed_same_rollout_and_pickle_round_trip(env_id, sensing):
     for a in actions[60:]:
         o1, r1, te1, tr1, _ = original.step(a)
         o2, r2, te2, tr2, _ = clone.step(a)
-        _assert_same(o1, o2)
+        assert_same(o1, o2)
         assert (r1, te1, tr1) == (r2, te2, tr2)
         if te1 or tr1:
-            _assert_same(original.reset()[0], clone.reset()[0])
+            assert_same(original.reset()[0], clone.reset()[0])
 
 
 @pytest.mark.parametrize("sensing", SENSING)
@@ -117,23 +109,7 @@ def test_row_i_of_a_batch_is_a_single_env_seeded_s_plus_i(sensing):
     batch = RoughTerrainEnv(num_envs=n, **options)
     singles = [SingleEnv(RoughTerrainEnv(num_envs=1, **options)) for _ in range(n)]
     actions = np.random.default_rng(0).integers(3, size=(steps, n))
-    b_obs, _ = batch.reset(seed=seed)
-    s_obs = [env.reset(seed=seed + i)[0] for i, env in enumerate(singles)]
-    ended = 0
-    for t in range(steps):
-        for i in range(n):
-            _assert_same({k: v[i] for k, v in b_obs.items()} if isinstance(b_obs, dict) else b_obs[i], s_obs[i])
-        b_obs, b_r, b_term, b_trunc, b_info = batch.step(actions[t])
-        for i, env in enumerate(singles):
-            obs, r, term, trunc, info = env.step(actions[t, i])
-            assert (r, term, trunc) == (b_r[i], b_term[i], b_trunc[i]), (t, i)
-            if term or trunc:
-                ended += 1
-                final = b_info["final_obs"][i]
-                _assert_same(final, obs)
-                assert b_info["final_info"]["outcome"][i] == info["outcome"]
-                obs, _ = env.reset()
-            s_obs[i] = obs
+    ended = assert_rows_are_singles(batch, singles, actions, seed)
     assert ended >= n * steps // 40  # every row timed out or ended at least that often
     assert batch.step_count == steps
 
@@ -187,20 +163,7 @@ def test_every_env_batch_row_i_is_a_single_env_seeded_s_plus_i(env_id):
     singles = [SingleEnv(_batched(env_id, 1, max_episode_steps=30)) for _ in range(n)]
     batch.single_action_space.seed(0)
     actions = [[batch.single_action_space.sample() for _ in range(n)] for _ in range(steps)]
-    b_obs, _ = batch.reset(seed=seed)
-    s_obs = [env.reset(seed=seed + i)[0] for i, env in enumerate(singles)]
-    for t in range(steps):
-        for i in range(n):
-            _assert_same({k: v[i] for k, v in b_obs.items()} if isinstance(b_obs, dict) else b_obs[i], s_obs[i])
-        b_obs, b_r, b_term, b_trunc, b_info = batch.step(np.stack(actions[t]))
-        for i, env in enumerate(singles):
-            obs, r, term, trunc, info = env.step(actions[t][i])
-            assert (r, term, trunc) == (b_r[i], b_term[i], b_trunc[i]), (t, i)
-            if term or trunc:
-                _assert_same(b_info["final_obs"][i], obs)
-                assert b_info["final_info"]["outcome"][i] == info["outcome"]
-                obs, _ = env.reset()
-            s_obs[i] = obs
+    assert_rows_are_singles(batch, singles, actions, seed)
 
 
 @pytest.mark.parametrize("env_id", ALL_IDS)

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import navrl
+from lockstep import assert_rows_are_singles
 from navrl.core.single import SingleEnv
 from navrl.envs.indoor_explore import PRESETS, SENSING, IndoorExploreConfig, IndoorExploreEnv, indoor_config
 from navrl.eval.evaluate import evaluate
@@ -193,20 +194,7 @@ def test_batch_row_i_is_a_single_env_seeded_s_plus_i_with_generated_plans_and_fi
     kwargs = {"world": {**PROCEDURAL, "spawn_poses": 3}, "max_episode_steps": 25}
     batch, singles = make(3, **kwargs), [SingleEnv(make(1, **kwargs)) for _ in range(3)]
     actions = np.random.default_rng(1).integers(6, size=(60, 3))
-    b_obs, _ = batch.reset(seed=9)
-    s_obs = [env.reset(seed=9 + i)[0] for i, env in enumerate(singles)]
-    for t in range(60):
-        for i in range(3):
-            for k in b_obs:
-                np.testing.assert_array_equal(b_obs[k][i], s_obs[i][k])
-        b_obs, b_r, b_term, b_trunc, b_info = batch.step(actions[t])
-        for i, env in enumerate(singles):
-            obs, r, term, trunc, info = env.step(actions[t, i])
-            assert (r, term, trunc) == (b_r[i], b_term[i], b_trunc[i])
-            if term or trunc:
-                assert b_info["final_info"]["coverage"][i] == info["coverage"]
-                obs, _ = env.reset()
-            s_obs[i] = obs
+    assert assert_rows_are_singles(batch, singles, actions, 9, final_keys=("outcome", "coverage")) >= 6
 
 
 # ---------------------------------------------------------------------- rewards, terminations, success

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import navrl
+from lockstep import assert_rows_are_singles
 from navrl.core.single import SingleEnv
 from navrl.envs.lidar_nav import SCENARIOS, LidarNavEnv
 from navrl.robots.unicycle import clip_to_bounds, unicycle_step
@@ -103,22 +104,7 @@ def test_row_i_of_a_batch_is_a_single_env_seeded_s_plus_i():
     singles = [SingleEnv(LidarNavEnv(num_envs=1, **options)) for _ in range(n)]
     rng = np.random.default_rng(0)
     actions = np.stack([rng.uniform(0, 1, (steps, n)), rng.uniform(-1, 1, (steps, n))], -1).astype(np.float32)
-    b_obs, _ = batch.reset(seed=seed)
-    s_obs = [env.reset(seed=seed + i)[0] for i, env in enumerate(singles)]
-    ended = 0
-    for t in range(steps):
-        for i in range(n):
-            np.testing.assert_array_equal(b_obs[i], s_obs[i])
-        b_obs, b_r, b_term, b_trunc, b_info = batch.step(actions[t])
-        for i, env in enumerate(singles):
-            obs, r, term, trunc, info = env.step(actions[t, i])
-            assert (r, term, trunc) == (b_r[i], b_term[i], b_trunc[i]), (t, i)
-            if term or trunc:
-                ended += 1
-                np.testing.assert_array_equal(b_info["final_obs"][i], obs)
-                assert b_info["final_info"]["outcome"][i] == info["outcome"]
-                obs, _ = env.reset()
-            s_obs[i] = obs
+    ended = assert_rows_are_singles(batch, singles, actions, seed)
     assert ended >= n * (steps // 25)
 
 

@@ -11,22 +11,10 @@ import numpy as np
 import pytest
 
 import navrl
+from lockstep import assert_same, row
 from navrl.core.batched_env import BatchedEnv
 
 N, SEED, STEPS, LIMIT = 4, 21, 36, 12
-
-
-def _leaves(obs):
-    return [obs[k] for k in sorted(obs)] if isinstance(obs, dict) else [obs]
-
-
-def _row(obs, i):
-    return {k: v[i] for k, v in obs.items()} if isinstance(obs, dict) else obs[i]
-
-
-def _assert_same(a, b):
-    for x, y in zip(_leaves(a), _leaves(b), strict=True):
-        np.testing.assert_array_equal(x, y)
 
 
 def _single_action(a: np.ndarray, space: gym.Space, i: int, t: int):
@@ -51,7 +39,7 @@ def test_gymnasium_make_single_envs_equal_the_rows_of_a_batch(env_id):
     ended = 0
     for t in range(STEPS):
         for i in range(N):
-            _assert_same(_row(b_obs, i), s_obs[i])
+            assert_same(row(b_obs, i), s_obs[i])
         b_obs, b_r, b_term, b_trunc, b_info = batch.step(actions[t])
         for i, env in enumerate(singles):
             obs, r, term, trunc, info = env.step(_single_action(actions[t][i], space, i, t))
@@ -59,7 +47,7 @@ def test_gymnasium_make_single_envs_equal_the_rows_of_a_batch(env_id):
             assert (r, term, trunc) == (b_r[i], b_term[i], b_trunc[i]), (t, i)
             if term or trunc:
                 ended += 1
-                _assert_same(b_info["final_obs"][i], obs)
+                assert_same(b_info["final_obs"][i], obs)
                 assert b_info["final_info"]["outcome"][i] == info["outcome"]
                 assert b_info["final_info"]["episode_return"][i] == np.float32(info["episode_return"])
                 obs, _ = env.reset()

@@ -14,6 +14,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import navrl
+from lockstep import assert_rows_are_singles
 from navrl.core.single import SingleEnv
 from navrl.envs.uav_goal_nav import FILTERED_CHANNELS, SENSING, TERMS, UAVGoalNavEnv, goal_nav_config
 from navrl.eval.test_sets import DEFINITIONS, generate_test_set, load_test_set, shipped_path
@@ -153,22 +154,7 @@ def test_batch_row_i_is_a_single_env_seeded_s_plus_i_on_randomized_layouts_with_
     kwargs = {"preset": "randomized", "sensing": "O1", "max_episode_steps": 25}
     batch, singles = make(3, **kwargs), [SingleEnv(make(1, **kwargs)) for _ in range(3)]
     actions = np.random.default_rng(1).uniform(-1, 1, size=(70, 3, 3)).astype(np.float32)
-    b_obs, _ = batch.reset(seed=9)
-    s_obs = [env.reset(seed=9 + i)[0] for i, env in enumerate(singles)]
-    ended = 0
-    for t in range(70):
-        for i in range(3):
-            for k in b_obs:
-                np.testing.assert_array_equal(b_obs[k][i], s_obs[i][k])
-        b_obs, b_r, b_term, b_trunc, b_info = batch.step(actions[t])
-        for i, env in enumerate(singles):
-            obs, r, term, trunc, info = env.step(actions[t, i])
-            assert (r, term, trunc) == (b_r[i], b_term[i], b_trunc[i])
-            if term or trunc:
-                ended += 1
-                assert b_info["final_info"]["world_id"][i] == info["world_id"]
-                obs, _ = env.reset()
-            s_obs[i] = obs
+    ended = assert_rows_are_singles(batch, singles, actions, 9, final_keys=("outcome", "world_id"))
     assert ended >= 6
     again = make(3, **kwargs)
     np.testing.assert_array_equal(again.reset(seed=9)[0]["depth"], make(3, **kwargs).reset(seed=9)[0]["depth"])

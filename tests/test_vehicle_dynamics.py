@@ -12,6 +12,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
+from lockstep import assert_rows_are_singles
 from navrl.core.single import SingleEnv
 from navrl.envs.rough_terrain import RoughTerrainConfig, RoughTerrainEnv
 from navrl.robots.dynamics_check import START, Engines, displacement_case, plane, run_both, sliding_onset_deg
@@ -121,18 +122,10 @@ def test_row_i_of_a_batch_is_a_single_env_seeded_s_plus_i(dynamics):
     batch = RoughTerrainEnv(num_envs=n, **options, physics={"threads": 2})
     singles = [SingleEnv(RoughTerrainEnv(num_envs=1, **options)) for _ in range(n)]
     actions = np.random.default_rng(0).integers(3, size=(steps, n))
-    b_obs, _ = batch.reset(seed=seed)
-    s_obs = [e.reset(seed=seed + i)[0] for i, e in enumerate(singles)]
+    batch.reset(seed=seed)
     mus = batch.planner_info()["friction"].copy()
     assert 0.1 <= mus.min() and mus.max() <= 1.0 and len(set(mus.tolist())) == n  # drawn per row
-    for t in range(steps):
-        for i in range(n):
-            np.testing.assert_array_equal(b_obs[i], s_obs[i])
-        b_obs, b_r, b_term, b_trunc, _ = batch.step(actions[t])
-        for i, e in enumerate(singles):
-            obs, r, term, trunc, _ = e.step(actions[t, i])
-            assert (r, term, trunc) == (b_r[i], b_term[i], b_trunc[i]), (t, i)
-            s_obs[i] = e.reset()[0] if term or trunc else obs
+    assert_rows_are_singles(batch, singles, actions, seed)
 
 
 def test_odometry_suffix_observes_the_last_motion_in_the_previous_body_frame():
