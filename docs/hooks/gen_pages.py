@@ -52,6 +52,7 @@ API_MODULES = (
     "navrl.planners.reads",
     "navrl.policies",
     "navrl.agents.train",
+    "navrl.agents.commands",
     "navrl.agents.algorithms",
     "navrl.agents.agent_file",
     "navrl.agents.rainbow",

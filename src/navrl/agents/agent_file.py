@@ -200,6 +200,7 @@ def export_agent(
         "steps": meta["timesteps"],
         "wall_s": wall_seconds([float(r["time/elapsed_s"]) for r in rows]) if rows else None,
         "model": model,
+        "parts": config.get("parts") or [],
     }
     return save_agent(agent, Path(out_dir) / f"{name}.zip", meta)
 

@@ -2,7 +2,8 @@
 
 One run folder holds everything about a run:
 
-- ``config.yaml``: the resolved config (preset + overrides), the navrl version and git commit;
+- ``config.yaml``: the resolved config (preset + overrides), the navrl version and git commit, and
+  the run's ``parts`` (one per ``navrl train`` on the folder: a resume that extends the run is a part);
 - ``progress.csv``: one row per rollout (fixed columns, appended, steps strictly increasing; see
   :data:`CSV_COLUMNS`);
 - ``tb/``: TensorBoard logs (episode return and length, success rate, losses, evaluation);
@@ -281,7 +282,13 @@ def train(
             if teacher is None:
                 raise ValueError(f"algorithm {config.algo!r} imitates a teacher: train(..., teacher=policy) needs one")
             model.set_teacher(teacher)
-        record = {"config": asdict(config), "navrl_version": navrl.__version__, "git_commit": git_commit()}
+        previous = yaml.safe_load((out / "config.yaml").read_text()) if resume else None
+        record = {
+            "config": asdict(config),
+            "navrl_version": navrl.__version__,
+            "git_commit": git_commit(),
+            "parts": _parts(previous, config, model.num_timesteps),
+        }
         atomic_write_text(out / "config.yaml", yaml.safe_dump(record, sort_keys=False))
         tensorboard = tensorboard_writer(out / "tb", model.num_timesteps)  # resumed: what came after purged
         writers = [ProgressWriter(out / "progress.csv", CSV_COLUMNS), tensorboard]
@@ -294,6 +301,19 @@ def train(
         callback.finish(model)
         model.logger.close()
     return out / "final_model.zip"
+
+
+def _parts(previous: dict[str, Any] | None, config: TrainConfig, from_steps: int) -> list[dict[str, Any]]:
+    """The ``parts`` a run folder's ``config.yaml`` records: one per ``navrl train`` on it (``from_steps``
+    it started at, the ``timesteps`` and ``max_minutes`` it ran to; :mod:`navrl.agents.commands` turns
+    them into the commands that regenerate the run). ``previous``: the folder's record before this
+    part (``None``: a new run). A folder from before parts were recorded gets a first entry with
+    ``timesteps`` ``None``: that part's budget is unknown."""
+    parts = list((previous or {}).get("parts") or [])
+    if previous is not None and not parts and from_steps > 0:
+        parts.append({"from_steps": 0, "timesteps": None, "max_minutes": None})
+    parts.append({"from_steps": int(from_steps), "timesteps": config.timesteps, "max_minutes": config.max_minutes})
+    return parts
 
 
 def _start(config: TrainConfig, out: Path, *, resume: bool) -> tuple[Any, Any]:
