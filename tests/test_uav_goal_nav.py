@@ -334,6 +334,14 @@ def test_the_test_sets_regenerate_byte_for_byte_and_replay_in_the_env(name: str)
     assert [env.worlds.world_id(env, i) for i in range(len(ts.cases))] == [c.world for c in ts.cases]
 
 
+def test_the_paper_set_is_the_seed_s_one_scene_and_regenerates() -> None:
+    assert generate_test_set("uav-goal-nav-paper").to_json() == shipped_path("uav-goal-nav-paper").read_text()
+    ts = load_test_set("uav-goal-nav-paper")
+    assert ts.purpose == "test" and ts.env_options == {"preset": "paper"}
+    ((case),) = ts.cases
+    assert (case.world, case.start, case.goal) == (0, (0.0, 0.0, 0.0), (5.0, 5.0))
+
+
 def test_the_sets_draw_unseen_obstacles() -> None:
     seeds = {name: DEFINITIONS[name].world_seed for name in UAV_SETS}
     assert len(set(seeds.values())) == 2 and 0 not in seeds.values()  # training draws world seed 0

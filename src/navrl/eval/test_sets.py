@@ -37,7 +37,8 @@ three never share a world:
 - ``rough-terrain-val`` (20 worlds x 10 cases), ``moose-val`` (10 x 10) and ``lidar-nav-val``
   (10 x 10): validation sets drawn like their env's test sets from other world and case seeds.
 - ``uav-goal-nav-100`` (test) and ``uav-goal-nav-val`` (validation): seed 001's Task 1 randomized,
-  one layout (box obstacle, start, goal) per world id of ``navrl/UAVGoalNav-v0``, 100 and 50 cases.
+  one layout (box obstacle, start, goal) per world id of ``navrl/UAVGoalNav-v0``, 100 and 50 cases;
+  ``uav-goal-nav-paper`` (test): the seed's one fixed scene (preset ``paper``), one case.
 - ``indoor-explore-val``: new starts in the training scenes A and D and starts in 8 generated plans
   of another world seed (10 each); never in B or C, which the tables report.
 - ``waypoint-nav-3d-200`` (test) and ``waypoint-nav-3d-val`` (validation): seed 004's local navigation,
@@ -335,6 +336,18 @@ DEFINITIONS: dict[str, TestSetDefinition] = {
         sensing="state",
         purpose="validation",
         world_seed_key=("world", "seed"),
+        pool_size_key=(),
+    ),
+    "uav-goal-nav-paper": TestSetDefinition(
+        env_id="navrl/UAVGoalNav-v0",
+        env_options={"preset": "paper"},
+        worlds=1,
+        cases_per_world=1,
+        seed=17,
+        description="seed 001 Task 1 as the seed flew it (issue 17): preset paper, its one fixed scene (start "
+        "(0, 0) yaw 0, the 1.5 m cube at (2.5, 2.5), the target at (5, 5)); one case, deterministic",
+        sensing="state",
+        world_seed_key=(),
         pool_size_key=(),
     ),
     "waypoint-nav-3d-200": TestSetDefinition(
