@@ -151,7 +151,8 @@ def _merge(base: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
 
 
 def resolve_config(env_id: str, algo: str, sensing: str, overrides: dict[str, Any] | None = None) -> TrainConfig:
-    """The env's preset for ``algo`` (and ``sensing``), then ``overrides``."""
+    """The env's preset for ``algo``, its entry for ``sensing``, its entry for the run's ``env.dynamics``
+    (a preset's ``dynamics:`` mapping, e.g. ``slip``: seed 000's physics experiment), then ``overrides``."""
     get_algorithm(algo)
     if env_id not in PRESET_FILES:
         raise ValueError(f"no presets for env {env_id!r}; known: {', '.join(PRESET_FILES)}")
@@ -162,7 +163,12 @@ def resolve_config(env_id: str, algo: str, sensing: str, overrides: dict[str, An
         raise ValueError(f"no preset for algorithm {algo!r} on {env_id}; presets: {known}")
     preset = dict(presets[algo])
     per_sensing = preset.pop("sensing", {}) or {}
+    per_dynamics = preset.pop("dynamics", {}) or {}
     resolved = _merge(preset, per_sensing.get(sensing, {}))
+    dynamics = _merge(resolved, overrides or {}).get("env", {})
+    dynamics = dynamics.get("dynamics") if isinstance(dynamics, dict) else None
+    if isinstance(dynamics, str) and dynamics in per_dynamics:
+        resolved = _merge(resolved, per_dynamics[dynamics])
     resolved = _merge(resolved, overrides or {})
     resolved.update(env_id=env_id, algo=algo, sensing=sensing)
     unknown = sorted(set(resolved) - {f for f in TrainConfig.__dataclass_fields__})

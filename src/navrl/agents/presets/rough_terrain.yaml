@@ -162,3 +162,21 @@ rainbow-lstm:
           features_extractor_class: PatchStateExtractor
           features_extractor_kwargs: {layout: patchify, channels: [4], attention: true, attention_gate_scale: 2.0}
     local-ahead: *patch_attention
+    # seed 000's extended architecture (issue 20): the same network, its state 6 columns wider
+    # (the previous step's dx, dy, dpsi in the previous body frame and the previous action one-hot)
+    local-ahead+odom: *patch_attention
+  # `dynamics:` entries apply when the run's env.dynamics names them (after the sensing entry, before
+  # the command line's overrides). slip: seed 000's physics experiment (Table II), for the original
+  # (--sensing local-ahead) and the extended (--sensing local-ahead+odom) agent alike:
+  #   navrl train --algo rainbow-lstm --sensing local-ahead --set env.dynamics=slip --out runs/rl-slip-original
+  #   navrl train --algo rainbow-lstm --sensing local-ahead+odom --set env.dynamics=slip --out runs/rl-slip-extended
+  # trained on the batched slip model with mu drawn per episode from U(0.1, 1.0) (physics.friction:
+  # train); the periodic evaluations run rough-terrain-val under the same dynamics and friction range
+  # (navrl.eval.training: each case draws its mu from the case's seeded generator, the same on every
+  # evaluation), so the kept model is the one best over the whole friction range. Table II then
+  # evaluates both in MuJoCo at the three levels (benchmarks/table_ii.py).
+  dynamics:
+    slip:
+      env: {dynamics: slip, physics: {friction: train}}
+      timesteps: 10000000
+      max_minutes: 58
