@@ -106,10 +106,8 @@ def obstacle_set(base: TestSet, cases: int, density: tuple[float, float]) -> Tes
     with boulders and pits added; the first ``cases`` of them, worlds of 10 cases."""
     import navrl
 
-    options = {
-        **base.env_options,
-        "terrain": {"obstacles": {"boulders_per_km2": density[0], "pits_per_km2": density[1]}},
-    }
+    obstacles = {"boulders_per_km2": density[0], "pits_per_km2": density[1]}
+    options = {**base.env_options, "terrain": {**base.env_options.get("terrain", {}), "obstacles": obstacles}}
     per_world = sum(c.world == base.cases[0].world for c in base.cases)
     env: Any = navrl.make_vec(base.env_id, num_envs=per_world, **options)
     drawn: list[TestCase] = []
