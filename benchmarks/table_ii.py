@@ -130,13 +130,17 @@ def obstacle_set(base: TestSet, cases: int, density: tuple[float, float]) -> Tes
     )
 
 
-def run_chunk(spec: str, level: str, test_set: TestSet, first: int, count: int, max_steps: int) -> list[dict[str, Any]]:
-    """Records (dicts) of ``count`` cases of ``test_set`` from ``first`` on, run by ``spec`` in MuJoCo at ``level``."""
+def run_chunk(spec: str, level: str, test_set: TestSet, first: int, count: int, max_steps: int) -> dict[str, Any]:
+    """``records`` (dicts) of ``count`` cases of ``test_set`` from ``first`` on, run by ``spec`` in MuJoCo at
+    ``level``, and the chunk's ``cpu_s`` (this process's CPU time) and ``wall_s``."""
+    import time
+
     import torch
 
     from navrl.eval.evaluate import evaluate
     from navrl.policies import make_policy
 
+    cpu, wall = time.process_time(), time.perf_counter()
     torch.set_num_threads(1)
     warnings.filterwarnings("ignore", message=".*is evaluated.*")  # the transfer, said in the table header
     subset = replace(test_set, cases=test_set.cases[first : first + count])
@@ -150,7 +154,8 @@ def run_chunk(spec: str, level: str, test_set: TestSet, first: int, count: int, 
         max_episode_steps=max_steps,
         transfer=TRANSFER if spec.startswith("agent:") else (),
     )
-    return [{**r.as_dict(), "case": first + r.case} for r in result.records]
+    records = [{**r.as_dict(), "case": first + r.case} for r in result.records]
+    return {"records": records, "cpu_s": time.process_time() - cpu, "wall_s": time.perf_counter() - wall}
 
 
 def main(argv: list[str] | None = None) -> Path:
@@ -197,7 +202,7 @@ def main(argv: list[str] | None = None) -> Path:
         test_set = replace(base, cases=base.cases[: args.cases])
     specs = method_specs(args)
     command = _command(argv if argv is not None else sys.argv[1:])
-    records = _run(args, specs, test_set)
+    records, cost = _run(args, specs, test_set)
     rows, paired = _table(records, args.levels, list(specs))
     stem = "table_ii" if args.terrain == "hills" else "table_ii_obstacles"
     summary = {
@@ -209,6 +214,7 @@ def main(argv: list[str] | None = None) -> Path:
         "methods": specs,
         "rows": rows,
         "paired": paired,
+        "cost": cost,
     }
     if args.terrain == "obstacles":
         summary["obstacles_per_km2"] = {"boulders": args.obstacles[0], "pits": args.obstacles[1]}
@@ -225,12 +231,12 @@ def _command(argv: list[str]) -> str:
 
 def _run(
     args: argparse.Namespace, specs: dict[str, str], test_set: TestSet
-) -> dict[tuple[str, str], list[dict[str, Any]]]:
-    """Every (method, level)'s records, running the chunks not on disk yet."""
+) -> tuple[dict[tuple[str, str], list[dict[str, Any]]], dict[str, dict[str, float]]]:
+    """Every (method, level)'s records, running the chunks not on disk yet, and what they cost (:func:`_cost`)."""
     units = args.out / "units" / args.terrain
     chunks = [(first, min(args.chunk, args.cases - first)) for first in range(0, args.cases, args.chunk)]
     todo: list[Chunk] = []
-    done: dict[tuple[str, str], dict[int, list[dict[str, Any]]]] = {}
+    done: dict[tuple[str, str], dict[int, dict[str, Any]]] = {}
     for key, spec in specs.items():
         method = identity(spec)
         for level in args.levels:
@@ -254,15 +260,32 @@ def _run(
     _execute(args, specs, test_set, todo, done)
     out = {}
     for (key, level), parts in done.items():
-        out[key, level] = [r for first in sorted(parts) for r in parts[first]]
+        out[key, level] = [r for first in sorted(parts) for r in parts[first]["records"]]
         merged = units / f"{_slug(key)}-{level}" / "records.json"
         if not merged.exists():
             atomic_write_json(merged, out[key, level])
-    return out
+    return out, _cost(done)
 
 
-def _stored(path: Path, config: dict[str, Any]) -> list[dict[str, Any]] | None:
-    """The records of a finished chunk, None when it is not on disk; ``ValueError`` when it was run otherwise."""
+def _cost(done: dict[tuple[str, str], dict[int, dict[str, Any]]]) -> dict[str, dict[str, float]]:
+    """Per method: CPU seconds per case and env steps per CPU second of its chunks (one process each)."""
+    cost: dict[str, dict[str, float]] = {}
+    for (key, _), parts in done.items():
+        c = cost.setdefault(key, {"cases": 0, "cpu_s": 0.0, "wall_s": 0.0, "steps": 0})
+        for data in parts.values():
+            c["cases"] += len(data["records"])
+            c["cpu_s"] += float(data.get("cpu_s", 0.0))
+            c["wall_s"] += float(data.get("wall_s", 0.0))
+            c["steps"] += sum(r["steps"] for r in data["records"])
+    for c in cost.values():
+        c["cases_per_cpu_min"] = 60.0 * c["cases"] / c["cpu_s"] if c["cpu_s"] else 0.0
+        c["steps_per_cpu_s"] = c["steps"] / c["cpu_s"] if c["cpu_s"] else 0.0
+    return cost
+
+
+def _stored(path: Path, config: dict[str, Any]) -> dict[str, Any] | None:
+    """A finished chunk (``config``, ``records``, ``cpu_s``, ``wall_s``); None when it is not on disk,
+    ``ValueError`` when it was run with other settings."""
     if not path.exists():
         return None
     data = json.loads(path.read_text())
@@ -271,7 +294,7 @@ def _stored(path: Path, config: dict[str, Any]) -> list[dict[str, Any]] | None:
             f"{path} holds results of another configuration ({data.get('config')}, now {config}); "
             "use another --out or delete that folder"
         )
-    return list(data["records"])
+    return dict(data)
 
 
 def _execute(
@@ -279,7 +302,7 @@ def _execute(
     specs: dict[str, str],
     test_set: TestSet,
     todo: list[Chunk],
-    done: dict[tuple[str, str], dict[int, list[dict[str, Any]]]],
+    done: dict[tuple[str, str], dict[int, dict[str, Any]]],
 ) -> None:
     """Run ``todo`` in ``args.workers`` processes, writing each chunk as it finishes (progress bar over cases)."""
     from rich.progress import (
@@ -306,7 +329,7 @@ def _execute(
         ProcessPoolExecutor(args.workers, mp_context=context) as pool,
     ):
         task = bar.add_task("cases", total=sum(t[3] for t in todo))
-        running: dict[Future[list[dict[str, Any]]], Chunk] = {}
+        running: dict[Future[dict[str, Any]], Chunk] = {}
         queue = list(todo)
         while queue or running:
             while queue and len(running) < 2 * args.workers:
@@ -316,9 +339,9 @@ def _execute(
             finished, _ = wait(running, return_when=FIRST_COMPLETED)
             for future in finished:
                 key, level, first, count, path, config = running.pop(future)
-                records = future.result()
-                atomic_write_json(path, {"config": config, "records": records})
-                done[key, level][first] = records
+                data = {"config": config, **future.result()}
+                atomic_write_json(path, data)
+                done[key, level][first] = data
                 bar.advance(task, count)
 
 
@@ -407,6 +430,15 @@ def _markdown(s: dict[str, Any]) -> str:
             f"| {p['level']} | {p['method']} vs {p['against']} | {p['wins']} / {p['losses']} | {p['ties']} "
             f"| {p_value(p['p'])} |"
         )
+    lines += [
+        "",
+        "Cost (CPU time of the worker processes, one core each; wall clock depends on the load): "
+        + "; ".join(
+            f"{k} {c['cases_per_cpu_min']:.2f} cases / CPU-min ({c['steps_per_cpu_s']:.0f} env steps / CPU-s)"
+            for k, c in s.get("cost", {}).items()
+        )
+        + ".",
+    ]
     return "\n".join(lines) + "\n"
 
 

@@ -7,6 +7,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -19,7 +20,7 @@ ENV = "navrl/RoughTerrain-v0"
 SCRIPT = Path(__file__).parents[1] / "benchmarks" / "table_ii.py"
 SMALL = {"terrain": {"size_m": 60.0}}
 CASES = (TestCase(0, (20.0, 20.0, 0.0), (26.0, 22.0)), TestCase(1, (40.0, 40.0, 2.0), (35.0, 36.0)))
-TINY = {  # the preset's network on a small batch, a small map and a short run
+TINY: dict[str, Any] = {  # the preset's network on a small batch, a small map and a short run
     "num_envs": 16,
     "timesteps": 1536,
     "checkpoint_every": 100_000,
@@ -35,7 +36,8 @@ def test_the_slip_presets_train_under_slip_and_leave_the_kinematic_ones_alone():
     for sensing in ("local-ahead", "local-ahead+odom"):
         slip = resolve_config(ENV, "rainbow-lstm", sensing, {"env": {"dynamics": "slip"}})
         assert slip.env["dynamics"] == "slip" and slip.env["physics"] == {"friction": "train"}
-        assert slip.timesteps == 10_000_000 and 0 < slip.max_minutes <= 60  # issue 20: each run <= 60 min
+        assert slip.timesteps == 12_000_000 and 0 < slip.max_minutes <= 60  # issue 20: each run <= 60 min
+        assert slip.eval_every == 500_000
         assert slip.hyperparams == kinematic.hyperparams  # the original network; +odom only widens its state
         assert slip.env["pool"] == kinematic.env["pool"]
         evaluator = training_evaluator(slip)
@@ -116,6 +118,8 @@ def test_table_ii_end_to_end_resumes_and_refuses_mixed_settings(slip_run, tmp_pa
         )
     pairs = [(p["method"], p["against"], p["wins"] + p["losses"] + p["ties"]) for p in summary["paired"]]
     assert pairs == [("extended", "original", 2), ("original", "ego-graph:5", 2), ("extended", "ego-graph:5", 2)]
+    assert {k: c["cases"] for k, c in summary["cost"].items()} == {"original": 2, "extended": 2, "ego-graph:5": 2}
+    assert all(c["cpu_s"] > 0 and c["steps_per_cpu_s"] > 0 for c in summary["cost"].values())
     md = (out / "table_ii.md").read_text()
     assert "3,000" not in md and "**40 steps**" in md and summary["command"] in md
     # every case ran in MuJoCo at mu = 0.2 for at most 40 steps, per chunk of one case

@@ -175,8 +175,12 @@ rainbow-lstm:
   # (navrl.eval.training: each case draws its mu from the case's seeded generator, the same on every
   # evaluation), so the kept model is the one best over the whole friction range. Table II then
   # evaluates both in MuJoCo at the three levels (benchmarks/table_ii.py).
+  # Measured (issue 20): local-ahead+odom on slip trains at 5.7k steps per CPU-second after learning
+  # starts (171,520 steps in 30.3 s of one core, with the machine loaded), so 12 M steps take ~35 min of
+  # one core plus 24 validation runs; max_minutes stops a slower run inside the hour.
   dynamics:
     slip:
       env: {dynamics: slip, physics: {friction: train}}
-      timesteps: 10000000
+      timesteps: 12000000
+      eval_every: 500000
       max_minutes: 58
