@@ -129,8 +129,9 @@ def test_table_ii_end_to_end_resumes_and_refuses_mixed_settings(slip_run, tmp_pa
     assert [r["case"] for r in json.loads((unit / "records.json").read_text())] == [0, 1]
     assert all(r["steps"] <= 40 for r in chunk["records"])
     # a killed run continues: the missing chunk is run again, alone, and gives the same episode
-    before = {p: p.stat().st_mtime_ns for p in (out / "units").rglob("cases-*.json")}
-    (unit / "cases-00001-00001.json").unlink()
+    killed = unit / "cases-00001-00001.json"
+    before = {p: p.stat().st_mtime_ns for p in (out / "units").rglob("cases-*.json") if p != killed}
+    killed.unlink()
     (unit / "records.json").unlink()
     again = _table(out, *args, "--workers", "1")
     assert again.returncode == 0, again.stderr[-3000:]
@@ -138,7 +139,7 @@ def test_table_ii_end_to_end_resumes_and_refuses_mixed_settings(slip_run, tmp_pa
     wall = ("decision_time_s",)
     assert [{k: v for k, v in r.items() if k not in wall} for r in redone["records"]] == [
         {k: v for k, v in r.items() if k not in wall} for r in chunk["records"]]  # fmt: skip
-    assert all(p.stat().st_mtime_ns == t for p, t in before.items() if p.exists())
+    assert all(p.stat().st_mtime_ns == t for p, t in before.items())  # the other chunks were not run again
     # other settings in the same folder are refused, never mixed in
     mixed = _table(out, *[a if a != "40" else "30" for a in args])
     assert mixed.returncode != 0 and "holds results of another configuration" in mixed.stderr
