@@ -30,6 +30,7 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -280,6 +281,7 @@ def main() -> None:
     ]
     if not args.report:
         t0 = time.perf_counter()
+        done: Iterator[tuple[str, int, float]]
         if args.workers == 1:
             done = map(_job, jobs)
         else:

@@ -20,6 +20,9 @@ voxel, north up (row 0 is +y), channels visible (seen), visited, occupied for ea
 lowest); a voxel in none of them (unknown) is all-zero. Mazes: L = 1 (the flight layer), C = 25 (the
 code's 24 x 24 x 1, made odd so the drone sits in the middle); office: L = 3, C = 33 (code: 32 x 32 x 3).
 ``sensing="crop"`` names it (the only observation; any other value raises ``ValueError``).
+With ``rgb`` set (an :class:`~navrl.sensors.rgb_camera.RGBCameraConfig`) the Dict also holds ``rgb``:
+``Box(0, 255, (3, H, W), uint8)``, the drone's RGB camera where the leg ended, along its heading (the office's
+monitors shown; seed 004's object search reads it).
 
 ## Navigator
 ``navigator="naive"`` (the seed code's): a straight line in 0.1 m steps, ``floor(|d| / 0.1)`` of them;
@@ -86,6 +89,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -97,7 +101,9 @@ from navrl.core.single import SingleEnv
 from navrl.core.terms import RewardTerm, TaskState, TerminationTerm, TermReturns
 from navrl.mapping.voxel3d import VoxelMapConfig
 from navrl.sensors.map_view import MapCropSensor
+from navrl.sensors.rgb_camera import RGBCamera, RGBCameraConfig, check_rgb_camera
 from navrl.tasks import waypoint_exploration as wx
+from navrl.worlds.office_monitors import Monitors, office_monitors
 from navrl.worlds.waypoint_scenes import MAZE_FLIGHT_HEIGHT_M, TOY_MAZES_VAL
 
 NAVIGATORS = ("naive", "policy")
@@ -158,12 +164,17 @@ class WaypointExploreConfig:
     """Boxes reaching above flight height minus this block the drone [m], in [0, 1]."""
     solved_cells: int | None = None
     """Episodes succeed and end at this many seen voxels, >= 0 (0: never); None: mazes 3,000 (code), office 0."""
+    rgb: RGBCameraConfig | None = None
+    """An RGB camera (:class:`~navrl.sensors.rgb_camera.RGBCamera`) observed as Dict entry ``rgb``, ``Box(0, 255,
+    (3, H, W), uint8)``, at the pose each waypoint leg ends, along the heading; the office's variants show their
+    monitors (:func:`~navrl.worlds.office_monitors.office_monitors`). None (default): no RGB image."""
 
     def __post_init__(self) -> None:
         name = type(self).__name__
         if self.preset is not None:
             check_choice(f"{name}.preset", self.preset, PRESETS)
         check_nested(self)
+        check_rgb_camera(f"{name}.rgb", self.rgb)
         if self.map is not None and not isinstance(self.map, VoxelMapConfig):
             raise ValueError(f"{name}.map must be a VoxelMapConfig or None; got {self.map!r}")
         check_choice(f"{name}.navigator", self.navigator, NAVIGATORS)
@@ -228,6 +239,18 @@ def explore_config(
     return replace(cfg, **fields) if fields else cfg
 
 
+def _office_monitors(variants: tuple[int, ...], world_id: int) -> Monitors:
+    return office_monitors(variants[world_id])
+
+
+def _rgb(c: WaypointExploreConfig) -> list[RGBCamera]:
+    """The optional RGB camera (``c.rgb``); the office's variants show their monitors."""
+    if c.rgb is None:
+        return []
+    office = c.world.family == "office"
+    return [RGBCamera(c.rgb, partial(_office_monitors, c.world.office_variants) if office else None)]
+
+
 def recipe(c: WaypointExploreConfig) -> Recipe:
     """The parts of ``navrl/WaypointExplore-v0``."""
     if c.navigator == "policy":
@@ -241,7 +264,7 @@ def recipe(c: WaypointExploreConfig) -> Recipe:
     return Recipe(
         worlds=worlds,
         robot=wx.NaiveNavigator(c.max_offset_m, c.flight_z_m, c.body_radius_m),
-        sensors=[MapCropSensor("voxel_map", key="map")],
+        sensors=[MapCropSensor("voxel_map", key="map"), *_rgb(c)],
         rewards=[
             RewardTerm(
                 "explore",

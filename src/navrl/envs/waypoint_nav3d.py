@@ -16,7 +16,10 @@ wall). A termination draws the next waypoint; a collision ends the episode.
   at the drone (90 deg horizontal and vertical FOV, 64 x 64, the code's), distance to the image plane
   capped at ``max_depth_m`` = 10 m and divided by it (1 = no return within 10 m);
 - ``goal``: ``Box([0, -1, -1], [1, 1, 1], (3,), float32)``: ``(min(d, 10) / 10, sin theta, cos theta)``,
-  d the horizontal distance to the waypoint [m], theta its bearing from the heading (positive left).
+  d the horizontal distance to the waypoint [m], theta its bearing from the heading (positive left);
+- ``rgb`` (only with ``rgb`` set, an :class:`~navrl.sensors.rgb_camera.RGBCameraConfig`): ``Box(0, 255, (3, H,
+  W), uint8)``, the RGB camera of :mod:`navrl.sensors.rgb_camera` at the drone (the office's worlds with
+  their monitors), for seed 004's object search.
 
 ## Rewards
 Table 3.1 as terms (``info["reward_terms"]``; per-episode sums ``return_<term>`` in ``final_info``):
@@ -54,7 +57,8 @@ observation set). Bad input raises ``ValueError`` naming the field: ``invalid_pr
 
 ## Recipe
 World :class:`~navrl.worlds.flight_worlds.FlightWorlds`; robot :class:`~navrl.robots.waypoint_drone.WaypointDrone`;
-sensors :class:`ScaledDepth` (a :class:`~navrl.sensors.camera.DepthCamera`) and :class:`WaypointSensor`; monitor and
+sensors :class:`ScaledDepth` (a :class:`~navrl.sensors.camera.DepthCamera`), :class:`WaypointSensor` (and
+:class:`~navrl.sensors.rgb_camera.RGBCamera` with ``rgb``); monitor and
 spawner :class:`~navrl.tasks.waypoints.WaypointTracker`, :class:`~navrl.tasks.waypoints.WaypointSpawner`.
 ``final_info`` metrics (:attr:`WaypointNav3DEnv.metric_names`): the counts of
 :data:`navrl.tasks.waypoints.METRICS` (``waypoints``, ``valid_waypoints``, ``invalid_waypoints``,
@@ -89,11 +93,13 @@ from navrl.core.single import SingleEnv
 from navrl.core.terms import RewardTerm, TaskState, TerminationTerm, TermReturns
 from navrl.robots.waypoint_drone import WaypointDrone, WaypointDroneConfig
 from navrl.sensors.camera import CameraConfig, DepthCamera, SemanticClasses
+from navrl.sensors.rgb_camera import RGBCamera, RGBCameraConfig, check_rgb_camera
 from navrl.tasks import navigation as nav
 from navrl.tasks import waypoints as wp
 from navrl.worlds.flight_worlds import FlightWorlds
 from navrl.worlds.floorplan import CEILING, DOOR, FLOOR, SEMANTIC_CLASSES, WALL, FloorPlan
 from navrl.worlds.floorplan_scenes import FloorPlanConfig, generate_floorplan
+from navrl.worlds.office_monitors import Monitors, office_monitors
 from navrl.worlds.waypoint_scenes import MazeConfig, generate_maze, viktoria_office
 
 SENSING = ("depth",)
@@ -154,6 +160,10 @@ class WaypointNav3DConfig:
     drone: WaypointDroneConfig = field(default_factory=WaypointDroneConfig)
     camera: CameraConfig = field(default_factory=_seed004_camera)
     """The depth camera (the code's: 64 x 64, 90 deg, 10 m); depth is observed divided by ``max_range_m``."""
+    rgb: RGBCameraConfig | None = None
+    """An RGB camera (:class:`~navrl.sensors.rgb_camera.RGBCamera`) observed as Dict entry ``rgb``, ``Box(0, 255,
+    (3, H, W), uint8)``, at the drone's pose; the office family's worlds show their monitors
+    (:func:`~navrl.worlds.office_monitors.office_monitors` of the variant). None (default): no RGB image."""
     invalid_prob: float = 0.1
     """Share of invalid waypoints drawn, in [0, 1] (seed 004: 10 %)."""
     reach_radius_m: float = 0.5
@@ -177,6 +187,7 @@ class WaypointNav3DConfig:
     def __post_init__(self) -> None:
         name = type(self).__name__
         check_nested(self)
+        check_rgb_camera(f"{name}.rgb", self.rgb)
         check_range(f"{name}.invalid_prob", self.invalid_prob, 0.0, 1.0)
         check_range(f"{name}.reach_radius_m", self.reach_radius_m, 0.0, 5.0, low_open=True)
         check_range(f"{name}.voxel_m", self.voxel_m, 0.01, 1.0)  # 5e-324: an OverflowError
@@ -241,6 +252,17 @@ class WaypointSensor(Sensor):
         return np.stack([d, np.sin(theta), np.cos(theta)], axis=1).astype(np.float32)
 
 
+def _office_monitors(seed: int, world_id: int) -> Monitors:
+    return office_monitors(seed + world_id)
+
+
+def _rgb(c: WaypointNav3DConfig) -> list[RGBCamera]:
+    """The optional RGB camera (``c.rgb``); the office's worlds show their monitors."""
+    if c.rgb is None:
+        return []
+    return [RGBCamera(c.rgb, partial(_office_monitors, c.world.seed) if c.world.family == "office" else None)]
+
+
 def recipe(c: WaypointNav3DConfig) -> Recipe:
     """The parts of ``navrl/WaypointNav3D-v0``."""
     w, d = c.world, c.drone
@@ -257,7 +279,7 @@ def recipe(c: WaypointNav3DConfig) -> Recipe:
     return Recipe(
         worlds=worlds,
         robot=robot,
-        sensors=[ScaledDepth(c.camera, CLASSES), WaypointSensor(c.camera.max_range_m)],
+        sensors=[ScaledDepth(c.camera, CLASSES), WaypointSensor(c.camera.max_range_m), *_rgb(c)],
         rewards=[
             RewardTerm("correct_termination", wp.correct_termination, c.correct_reward, {"tracker": tracker}),
             RewardTerm("false_termination", wp.false_termination, -c.false_penalty, {"tracker": tracker}),

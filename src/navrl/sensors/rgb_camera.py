@@ -20,19 +20,26 @@ ceiling planes their own. A monitor cell holds two materials split at a height: 
 :class:`~navrl.worlds.office_monitors.Monitors` ``axis`` / ``facing``), inside the screen rectangle
 (``screen_z_m``, ``screen_w_m`` centred), the screen's image, clamped, oriented as a viewer in front of it
 reads it (column 0 on the viewer's left, row 0 at the top); casing elsewhere.
+
+In a composed env (:class:`RGBCamera`): Dict entry ``rgb``, ``Box(0, 255, (3, H, W), uint8)`` (channels
+first, as the depth image), rendered with :func:`render_rgb` from ``env.state`` on the world's stack; the
+monitors of each world come from the recipe (``monitors_of(world_id)``).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import gymnasium as gym
 import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from navrl.core.config import check_int, check_range
+from navrl.core.composed import ComposedEnv, Sensor
+from navrl.core.config import build, check_int, check_range, short_repr
 from navrl.core.kernels import batch_kernel
 from navrl.sensors.camera import (
     _NO_STRIDES,
@@ -108,6 +115,18 @@ class RGBCameraConfig:
         return (0.5 * self.height - np.arange(self.height, dtype=np.float64) - 0.5) / self.focal_px
 
 
+def check_rgb_camera(field_name: str, value: Any) -> None:
+    """Raise ``ValueError`` naming ``field_name`` (and the bad field inside) unless ``value`` is an
+    :class:`RGBCameraConfig` or None (a config field typed ``RGBCameraConfig | None`` keeps a mapping it could not
+    build)."""
+    if value is None or isinstance(value, RGBCameraConfig):
+        return
+    build(RGBCameraConfig, value, where=field_name)  # raises with the bad inner field
+    raise ValueError(
+        f"{field_name} must be an RGBCameraConfig, a mapping of its fields or None; got {short_repr(value)}"
+    )
+
+
 @dataclass(frozen=True, eq=False)
 class Appearance:
     """What every cell of a world stack looks like: materials, monitors and the texture atlas (module docstring).
@@ -128,7 +147,9 @@ class Appearance:
     """The textures."""
 
     @classmethod
-    def build(cls, stack: Any, monitors: list[Monitors] | None = None, screens: list[Any] | None = None) -> Appearance:
+    def build(
+        cls, stack: Any, monitors: list[Monitors | None] | None = None, screens: list[Any] | None = None
+    ) -> Appearance:
         """The appearance of ``stack`` (a :class:`~navrl.worlds.floorplan.FloorPlanStack`) with plan p's
         ``monitors[p]`` (None: none) showing ``screens`` (None: the shipped reference images)."""
         st = plan_stack(stack)
@@ -365,3 +386,88 @@ def render_rgb(
                 img += rng.normal(0.0, config.noise_std, img.shape).astype(np.float32)
             frame.rgb[k] = np.clip(np.rint(img), 0, 255).astype(np.uint8)
     return frame
+
+
+class RGBCamera(Sensor):
+    """The RGB image as Dict entry ``key`` (``Box(0, 255, (3, H, W), uint8)``, channels first), rendered with
+    :func:`render_rgb` on the world's stack (``env.worlds.stack``) from ``env.state`` (x, y, yaw, z).
+
+    ``monitors_of(world_id)`` gives the :class:`~navrl.worlds.office_monitors.Monitors` a world shows (None:
+    none; ``monitors_of`` None: no world has any). The :class:`Appearance` is rebuilt when a rendered row's slot
+    holds another world than it was built for. Renders the rows of new episodes on reset and every row on
+    update; keeps the last images (``rgb``, (N, H, W, 3)) and the pose each was rendered from (``pose``: x, y,
+    yaw, z). Noise (``config.noise_std`` > 0) is drawn from each row's own generator (``env.row_rng``).
+    """
+
+    def __init__(
+        self, config: RGBCameraConfig, monitors_of: Callable[[int], Monitors | None] | None = None, key: str = "rgb"
+    ) -> None:
+        self.config = config
+        self.monitors_of = monitors_of
+        self.key = key
+        self.rgb = np.zeros((0, config.height, config.width, 3), np.uint8)
+        """(N, H, W, 3) last image of every robot."""
+        self.pose = np.zeros((0, 4))
+        """(N, 4) x, y, yaw, z each image was rendered from."""
+        self._all = np.zeros(0, np.int64)
+        self._slot_world: list[int] = []
+        self._appearance: Appearance | None = None
+
+    def bind(self, env: ComposedEnv) -> None:
+        c, n = self.config, env.num_envs
+        self.rgb = np.zeros((n, c.height, c.width, 3), np.uint8)
+        self.pose = np.zeros((n, 4))
+        self._all = np.arange(n, dtype=np.int64)
+
+    def space(self, env: ComposedEnv) -> gym.spaces.Box:
+        c = self.config
+        return gym.spaces.Box(0, 255, (3, c.height, c.width), np.uint8)
+
+    def reset(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
+        self.render(env, np.asarray(rows, np.int64))
+
+    def update(self, env: ComposedEnv) -> None:
+        self.render(env, self._all)
+
+    def appearance(self, env: ComposedEnv, rows: NDArray[np.int64]) -> Appearance:
+        """The appearance of the world stack, rebuilt when a slot of ``rows`` holds a new world."""
+        stack = plan_stack(env.worlds.stack)  # type: ignore[attr-defined]
+        slots = len(stack.heights)
+        known = self._slot_world + [-1] * (slots - len(self._slot_world))
+        fresh = self._appearance is None or len(self._slot_world) != slots
+        for i in rows.tolist():
+            wid = int(env.worlds.world_id(env, i))
+            slot = int(env.world[i])
+            fresh |= known[slot] != wid
+            known[slot] = wid
+        if fresh or self._appearance is None:
+            of = self.monitors_of
+            mons = [None if of is None or w < 0 else of(w) for w in known]
+            self._appearance = Appearance.build(stack, mons)
+            self._slot_world = known
+        return self._appearance
+
+    def render(self, env: ComposedEnv, rows: NDArray[np.int64]) -> None:
+        """Render ``rows`` from their current state into ``rgb``."""
+        if rows.size == 0:
+            return
+        st = env.state
+        pose = np.ascontiguousarray(np.asarray(st.pose, np.float64)[rows])
+        z = np.ascontiguousarray(np.asarray(st.z, np.float64)[rows])
+        app = self.appearance(env, rows)
+        stack = env.worlds.stack  # type: ignore[attr-defined]
+        open_floor = getattr(env.worlds, "open_floor", None)
+        world = np.asarray(env.world, np.int64)[rows]
+        if self.config.noise_std > 0:
+            for k, i in enumerate(rows.tolist()):
+                one = slice(k, k + 1)
+                f = render_rgb(stack, app, world[one], pose[one], z[one], self.config, env.row_rng(i), open_floor)
+                self.rgb[i] = f.rgb[0]
+        else:
+            self.rgb[rows] = render_rgb(stack, app, world, pose, z, self.config, open_floor=open_floor).rgb
+        self.pose[rows, :3] = pose
+        self.pose[rows, 3] = z
+
+    def read(self, env: ComposedEnv, rows: NDArray[np.int64] | None) -> NDArray[np.uint8]:
+        img = self.rgb if rows is None else self.rgb[rows]
+        return np.ascontiguousarray(img.transpose(0, 3, 1, 2))

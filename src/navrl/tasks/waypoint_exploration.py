@@ -41,7 +41,7 @@ from navrl.core.config import check_choice, check_nested, check_range
 from navrl.core.terms import TaskState
 from navrl.mapping.voxel3d import VoxelMap3D, VoxelMapConfig
 from navrl.tasks.waypoint_kernels import STEP_M, discs_free, fly_legs, integrate_legs, reveal_near
-from navrl.worlds.floorplan import FloorPlan
+from navrl.worlds.floorplan import WALL, FloorPlan, FloorPlanStack
 from navrl.worlds.waypoint_scenes import (
     TOY_MAZES,
     TOY_MAZES_TRAIN,
@@ -122,6 +122,8 @@ class WaypointWorlds(WorldSource):
         self.bounds_m = first.bounds_m
         self.blocked = np.ones((config.count, *first.shape), np.bool_)
         self.heights = np.zeros((config.count, *first.shape), np.float32)
+        self.labels = np.full((config.count, *first.shape), WALL, np.uint8)
+        """(P, H, W) semantic classes of every slot (the RGB camera's materials)."""
         self._built = np.zeros(config.count, np.bool_)
         self._store(0, first)
 
@@ -129,6 +131,7 @@ class WaypointWorlds(WorldSource):
         if plan.shape != self.blocked.shape[1:] or plan.origin_m != self.origin_m:
             raise ValueError(f"world {slot} ({plan.name}) has another grid than world 0; one family shares one grid")
         self.heights[slot] = plan.heights
+        self.labels[slot] = plan.labels
         self.blocked[slot] = plan.heights > self.flight_z_m - self.half_height_m
         self._built[slot] = True
 
@@ -146,6 +149,12 @@ class WaypointWorlds(WorldSource):
 
     def world_id(self, env: ComposedEnv, row: int) -> int:
         return int(env.world[row])
+
+    @property
+    def stack(self) -> FloorPlanStack:
+        """Every slot's plan (``*stack`` of the floor-plan and camera kernels; unbuilt slots are empty)."""
+        x0, y0 = self.origin_m
+        return FloorPlanStack(self.heights, self.labels, float(x0), float(y0), self.cell_m, self.ceiling_m)
 
     def free(
         self, world: NDArray[np.int64], x: NDArray[np.float64], y: NDArray[np.float64], r: float
