@@ -43,8 +43,11 @@ API_MODULES = (
     "navrl.worlds.terrain",
     "navrl.worlds.generators",
     "navrl.worlds.sources",
+    "navrl.worlds.office_monitors",
     "navrl.robots.grid_yaw",
     "navrl.sensors.state",
+    "navrl.sensors.rgb_camera",
+    "navrl.sensors.object_detection",
     "navrl.tasks.navigation",
     "navrl.tasks.spawn",
     "navrl.mapping",
@@ -62,6 +65,7 @@ API_MODULES = (
     "navrl.eval.stats",
     "navrl.eval.tables",
     "navrl.eval.attention",
+    "navrl.eval.object_search",
 )
 """Modules with an API reference page (the public ones a user imports)."""
 
