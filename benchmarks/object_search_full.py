@@ -1,10 +1,10 @@
 """Seed 004's full system (§3.8, §4.6): precision and recall of found monitors after k waypoints, per planner.
 
-Run: ``NUMBA_NUM_THREADS=1 nice -n 19 .venv/bin/python benchmarks/object_search_full.py [--runs 10] [--res 1024]
-[--workers 1]`` (writes one JSON per finished (planner, run) under ``results/object-search/full_system_runs/``,
-then ``results/object-search/full_system.json``, ``full_system.md`` and ``full_system.png``). Resumable: a
-(planner, run) whose file exists (same resolution, waypoints and seed) is not run again; ``--report`` only
-aggregates what has finished.
+Run: ``OPENBLAS_NUM_THREADS=1 NUMBA_NUM_THREADS=1 nice -n 19 .venv/bin/python benchmarks/object_search_full.py
+[--runs 10] [--res 1024] [--workers 1]`` (writes one JSON per finished (planner, run) under
+``results/object-search/full_system_runs/``, then ``results/object-search/full_system.json``, ``full_system.md``
+and ``full_system.png``). Resumable: a (planner, run) whose file exists (same resolution, waypoints and seed) is
+not run again; ``--report`` only aggregates what has finished.
 
 ``navrl/WaypointExplore-v0`` in the office (variant 0, ``preset="office"``: 1.5 m flight height, the naive
 navigator, the env's obstacle information) with a global planner: the random walk with sigma = 20 (the code's
@@ -54,7 +54,7 @@ KS = (8, 16, 32, 64, 128)
 ROOT = Path(__file__).resolve().parents[1]
 PLANNERS = {"random-walk": "random walk sigma = 20", "frontier": "frontier planner"}
 METRICS = ("precision", "recall", "precision_one_to_one", "recall_one_to_one")
-BASE = "NUMBA_NUM_THREADS=1 nice -n 19 .venv/bin/python benchmarks/object_search_full.py"
+BASE = "OPENBLAS_NUM_THREADS=1 NUMBA_NUM_THREADS=1 nice -n 19 .venv/bin/python benchmarks/object_search_full.py"
 
 
 def make_planner(name: str, run: int) -> Any:
@@ -191,7 +191,7 @@ def plot(rows: dict[str, Any], path: Path, title: str) -> None:
     fig.axes[0].axhline(80, color="grey", lw=0.8, ls="--")
     fig.axes[1].axhline(90, color="grey", lw=0.8, ls="--")
     fig.axes[0].legend(loc="upper left", fontsize=8)
-    fig.suptitle(title, fontsize=9)
+    fig.suptitle(title, fontsize=8)
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
@@ -212,7 +212,7 @@ def report(args: argparse.Namespace, command: str) -> None:
         rows[name]["waypoints_flown"] = [r["waypoints_flown"] for r in rs]
         rows[name]["cpu_seconds"] = [r["cpu_seconds"] for r in rs]
     atomic_write_json(args.out / "full_system.json", {"command": command, "ks": KS, "res": args.res, "rows": rows})
-    title = f"Object search, office variant 0, {args.res}^2 RGB, naive navigator; {command}"
+    title = f"Object search, office variant 0, {args.res}^2 RGB, naive navigator\n{command}"
     if rows:
         plot(rows, args.out / "full_system.png", title)
     lines = [

@@ -9,9 +9,11 @@ import pytest
 from navrl.sensors.object_detection import (
     DetectorConfig,
     ObjectDetector,
+    _exact_in_f32,
     estimate_bandwidth,
     mean_shift,
     ratio_matches,
+    squared_norms,
     unproject,
 )
 from navrl.sensors.rgb_camera import Appearance, RGBCameraConfig, render_rgb
@@ -87,12 +89,17 @@ def test_ratio_matches_equal_opencv_knn(scene: tuple) -> None:
     _, q = sift.detectAndCompute(cv2.cvtColor(img, cv2.COLOR_RGB2GRAY), None)
     refs = [sift.detectAndCompute(cv2.cvtColor(r, cv2.COLOR_RGB2GRAY), None)[1] for r in reference_images()]
     segments = np.cumsum([0] + [len(d) for d in refs])
-    qi, ti, ri = ratio_matches(q, np.concatenate(refs), segments, 0.8)
     bf = cv2.BFMatcher(cv2.NORM_L2)
-    for r, d in enumerate(refs):
-        expect = {(m.queryIdx, m.trainIdx) for m, n in bf.knnMatch(q, d, k=2) if m.distance < 0.8 * n.distance}
-        got = {(int(a), int(b) - int(segments[r])) for a, b, c in zip(qi, ti, ri, strict=True) if c == r}
-        assert got == expect and len(expect) > 0
+    # SIFT's whole-number descriptors take the float32 product (cached norms or not); halves the float64 one
+    for scale, norms, exact in ((1.0, False, True), (1.0, True, True), (0.5, False, False)):
+        qs, rs = q * np.float32(scale), [d * np.float32(scale) for d in refs]
+        train = np.concatenate(rs)
+        assert _exact_in_f32(train, squared_norms(train)) is exact
+        qi, ti, ri = ratio_matches(qs, train, segments, 0.8, squared_norms(train) if norms else None)
+        for r, d in enumerate(rs):
+            expect = {(m.queryIdx, m.trainIdx) for m, n in bf.knnMatch(qs, d, k=2) if m.distance < 0.8 * n.distance}
+            got = {(int(a), int(b) - int(segments[r])) for a, b, c in zip(qi, ti, ri, strict=True) if c == r}
+            assert got == expect and len(expect) > 0, (scale, norms)
 
 
 def test_known_homographies_are_recovered(scene: tuple) -> None:

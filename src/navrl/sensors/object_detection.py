@@ -171,31 +171,78 @@ def mean_shift(
 
 
 # ----------------------------------------------------------------------------- matching
+EXACT_F32_NORM2 = float(2**22)
+"""Largest squared descriptor norm for which whole-number descriptors' squared distances are exact in float32
+(every partial sum a whole number below 2^24; OpenCV's SIFT descriptors have norm ~512, squared ~2.6e5)."""
+
+
+def squared_norms(descriptors: NDArray[np.floating[Any]]) -> NDArray[np.float64]:
+    """(n,) squared L2 norms of ``descriptors`` (n, D), in float64."""
+    d = np.asarray(descriptors, np.float64)
+    return (d * d).sum(1)
+
+
+_BLAS: list[Any] = []
+
+
+def one_blas_thread() -> Any:
+    """A context in which numpy's BLAS runs on one thread (threadpoolctl). The frame's product is small (~100 x
+    ~600 x 128): BLAS's own threads only add synchronisation, which on a loaded machine cost 10-30 x the product's
+    CPU time (the speed benchmark's first "before"); the detector is meant for one core."""
+    if not _BLAS:
+        from threadpoolctl import ThreadpoolController
+
+        _BLAS.append(ThreadpoolController())
+    return _BLAS[0].limit(limits=1, user_api="blas")
+
+
+def _exact_in_f32(d: NDArray[np.float32], norm2: NDArray[np.float64]) -> bool:
+    return bool(len(d) == 0 or (norm2.max() <= EXACT_F32_NORM2 and d.min() >= 0 and np.array_equal(d, np.rint(d))))
+
+
 def ratio_matches(
-    query: NDArray[np.float32], train: NDArray[np.float32], segments: NDArray[np.int64], ratio: float
+    query: NDArray[np.float32],
+    train: NDArray[np.float32],
+    segments: NDArray[np.int64],
+    ratio: float,
+    train_norm2: NDArray[np.float64] | None = None,
 ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
     """Lowe's ratio test for every query descriptor against every train segment at once.
 
     ``train`` (T, 128) stacks the references' descriptors, reference r owning rows ``segments[r]:segments[r+1]``
-    (each at least 2). Returns (query index, train index, reference) of every good match: the nearest train
-    descriptor of that reference at L2 distance below ``ratio`` x the second nearest's, distances rounded to
-    float32 as OpenCV's ``BFMatcher(NORM_L2).knnMatch(k=2)`` gives them (exact for whole-number descriptors)."""
-    q = np.asarray(query, np.float64)
-    t = np.asarray(train, np.float64)
+    (each at least 2); ``train_norm2`` its :func:`squared_norms` (cached by the caller; None: computed). Returns
+    (query index, train index, reference) of every good match: the nearest train descriptor of that reference at
+    L2 distance below ``ratio`` x the second nearest's, distances rounded to float32 as OpenCV's
+    ``BFMatcher(NORM_L2).knnMatch(k=2)`` gives them (exact for whole-number descriptors). Whole, non-negative
+    descriptors of squared norm <= :data:`EXACT_F32_NORM2` (SIFT's) take one float32 matrix product, whose
+    squared distances are then exact and equal the float64 ones; others one float64 product."""
+    q = np.asarray(query, np.float32)
+    t = np.asarray(train, np.float32)
     if len(q) == 0:
         e = np.zeros(0, np.int64)
         return e, e, e
-    d2 = (q * q).sum(1)[:, None] + (t * t).sum(1)[None, :] - 2.0 * (q @ t.T)
+    tn = squared_norms(t) if train_norm2 is None else np.asarray(train_norm2, np.float64)
+    qn = squared_norms(q)
+    with one_blas_thread():
+        if _exact_in_f32(q, qn) and _exact_in_f32(t, tn):
+            d2 = q @ t.T
+            d2 *= np.float32(-2.0)
+            d2 += qn.astype(np.float32)[:, None]
+            d2 += tn.astype(np.float32)[None, :]
+        else:
+            q64, t64 = q.astype(np.float64), t.astype(np.float64)
+            d2 = qn[:, None] + tn[None, :] - 2.0 * (q64 @ t64.T)
     np.maximum(d2, 0.0, out=d2)
+    rows = np.arange(len(q))
     qi, ti, ri = [], [], []
     for r in range(len(segments) - 1):
         block = d2[:, segments[r] : segments[r + 1]]
         two = np.argpartition(block, 1, axis=1)[:, :2]
         pair = np.take_along_axis(block, two, axis=1)
         first = np.argmin(pair, axis=1)
-        best = two[np.arange(len(q)), first]
-        d1 = np.sqrt(pair[np.arange(len(q)), first].astype(np.float32)).astype(np.float64)
-        dn = np.sqrt(pair[np.arange(len(q)), 1 - first].astype(np.float32)).astype(np.float64)
+        best = two[rows, first]
+        d1 = np.sqrt(pair[rows, first].astype(np.float32)).astype(np.float64)
+        dn = np.sqrt(pair[rows, 1 - first].astype(np.float32)).astype(np.float64)
         good = np.flatnonzero(d1 < ratio * dn)
         qi.append(good)
         ti.append(best[good] + segments[r])
@@ -295,10 +342,16 @@ class ObjectDetector:
         """Keypoint positions of each reference (OpenCV pixel coordinates)."""
         self.train = np.ascontiguousarray(np.concatenate([d for _, d in descs]), np.float32)
         self.segments = np.cumsum([0] + [len(d) for _, d in descs]).astype(np.int64)
+        self.train_norm2 = squared_norms(self.train)
+        """Squared norms of ``train`` (cached for :func:`ratio_matches`)."""
         h_w = np.array(sizes, np.float64)
         self.ref_corners = [
             np.array([[0, 0], [w - 1, 0], [w - 1, h - 1], [0, h - 1]], np.float32).reshape(-1, 1, 2) for h, w in h_w
         ]
+
+    def match(self, descriptors: NDArray[np.float32]) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+        """:func:`ratio_matches` of a frame's descriptors against every reference (cached train norms)."""
+        return ratio_matches(descriptors, self.train, self.segments, self.config.ratio, self.train_norm2)
 
     def _refine(
         self,
@@ -358,7 +411,7 @@ class ObjectDetector:
         t2 = clock()
         found: list[tuple[NDArray[np.float64], int, int]] = []
         if out.clusters:
-            qi, ti, ri = ratio_matches(desc, self.train, self.segments, c.ratio)
+            qi, ti, ri = self.match(desc)
             frame_pts = pts.astype(np.float32)
             for k in range(out.clusters):
                 in_k = labels[qi] == k
