@@ -141,8 +141,8 @@ def _job(args: tuple[str, int, int, int, str]) -> tuple[str, int, float]:
 
 
 def summarise(values: np.ndarray) -> dict[str, list[float]]:
-    """Per k over runs (axis 0): mean, std, 95 % t interval of the mean, min, max (nan-aware; n runs with a
-    value)."""
+    """Per k over runs (axis 0): mean, std, 95 % t interval of the mean (clipped to [0, 1]), min, max (nan-aware;
+    n runs with a value)."""
     from scipy.stats import t as student_t
 
     n = np.sum(np.isfinite(values), axis=0)
@@ -153,8 +153,8 @@ def summarise(values: np.ndarray) -> dict[str, list[float]]:
         "n": n.tolist(),
         "mean": mean.tolist(),
         "std": std.tolist(),
-        "ci95_low": (mean - half).tolist(),
-        "ci95_high": (mean + half).tolist(),
+        "ci95_low": np.clip(mean - half, 0.0, 1.0).tolist(),
+        "ci95_high": np.clip(mean + half, 0.0, 1.0).tolist(),
         "min": np.nanmin(values, 0).tolist(),
         "max": np.nanmax(values, 0).tolist(),
     }
@@ -219,9 +219,9 @@ def report(args: argparse.Namespace, command: str) -> None:
         f"# Object search, full system: office variant 0, {args.res}^2 RGB, naive navigator",
         "",
         f"Command: `{command}` (resumable; one JSON per run in `full_system_runs/`). Set-up in the script's "
-        "docstring. Figures: mean over runs [95 % t interval of the mean] (min-max), in %. Seed (random walk): "
-        "recall ~50 % at precision ~85 %. Goal: the best planner reaches recall >= 80 % at precision >= 90 % by "
-        "k = 128. Plot: `full_system.png` (recall and precision vs k, like the seed's Fig. 4.8).",
+        "docstring. Figures: mean over runs [95 % t interval of the mean, clipped to 0-100] (min-max), in %. "
+        "Seed (random walk): recall ~50 % at precision ~85 %. Goal: the best planner reaches recall >= 80 % at "
+        "precision >= 90 % by k = 128. Plot: `full_system.png` (recall and precision vs k, like the seed's Fig. 4.8).",
         "",
     ]
     for metric in METRICS:
