@@ -288,7 +288,8 @@ def train(
             if teacher is None:
                 raise ValueError(f"algorithm {config.algo!r} imitates a teacher: train(..., teacher=policy) needs one")
             model.set_teacher(teacher)
-        previous = yaml.safe_load((out / "config.yaml").read_text()) if resume else None
+        saved = out / "config.yaml"  # a resume that found no checkpoint starts afresh: its parts too
+        previous = yaml.safe_load(saved.read_text()) if model.num_timesteps and saved.is_file() else None
         record = {
             "config": asdict(config),
             "navrl_version": navrl.__version__,
