@@ -33,6 +33,7 @@ from navrl.core.io import atomic_write_json, atomic_write_text
 from navrl.eval.evaluate import evaluate
 from navrl.eval.report import p_value
 from navrl.eval.stats import paired_test, wilson_interval
+from navrl.eval.tables import SEED000_BASELINES as BASELINES
 from navrl.eval.test_sets import load_test_set
 from navrl.policies import make_policy
 from navrl.viz.curves import EVAL_SUCCESS, STEPS, read_progress
@@ -40,9 +41,6 @@ from navrl.viz.curves import EVAL_SUCCESS, STEPS, read_progress
 REPORT_SET = "rough-terrain-1000"
 MARGIN_PCT, ALPHA = 3.0, 0.05
 """Issue 15's bar: this many points above the matching baseline, with a sign-test p below ``ALPHA``."""
-BASELINES = {"zero": "potential-field", "immediate": "ego-graph:1", "local-centered": "ego-graph:5",
-             "local-ahead": "ego-graph:5"}  # fmt: skip
-"""Seed 000's pairing of each sensing input with its matching baseline (as in Table I)."""
 
 
 def _attention(config: dict[str, Any]) -> bool:
